@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> dict:
     solver = taskqp.STPIK(hierarchy, weights=np.r_[np.full(6, 10.0), np.ones(7)])
     log = taskqp.simulate(solver, state, args.duration)
     if args.plot:
-        from taskqp.plots import plot_set_based
+        from taskqp.tools.plots import plot_set_based
 
         plot_set_based(log, ["ee_guard_distance", "joint6_guard_distance", "vehicle_minimum_altitude"], args.plot, units="m")
     result = {

@@ -6,12 +6,12 @@ from robots.body import RigidBody
 from robots.errors import TaskqpError
 from robots.state import State
 from robots.uvms import UVMS, mount_from
-from robots.actuators import DirectWrench, IdealThrusters, ThrusterDynamics
-from robots.current import OceanCurrent
-from robots.plant import Plant
-from robots.thrusters import Allocation, Allocator, ThrusterLayout, YoergerThruster, bluerov2_heavy_layout, t200
-from robots.vehicle_model import VehicleModel, rk4_step
-from robots.vehicles import VehicleParameters, bluerov2_heavy, girona500, rexrov, vehicle
+from robots.actuation.actuators import DirectWrench, IdealThrusters, ThrusterDynamics
+from robots.vehicle.current import OceanCurrent
+from robots.vehicle.plant import Plant
+from robots.actuation.thrusters import Allocation, Allocator, ThrusterLayout, YoergerThruster, bluerov2_heavy_layout, t200
+from robots.vehicle.model import VehicleModel, rk4_step
+from robots.vehicle.parameters import VehicleParameters, bluerov2_heavy, girona500, rexrov, vehicle_preset
 
 __all__ = ["Arm", "LinkInertia", "RigidBody", "State", "TaskqpError", "UVMS", "arms", "mount_from"]
 __all__ += [
@@ -32,5 +32,5 @@ __all__ += [
     "rexrov",
     "rk4_step",
     "t200",
-    "vehicle",
+    "vehicle_preset",
 ]

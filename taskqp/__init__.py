@@ -1,12 +1,12 @@
 """taskqp: how a UVMS does what its tasks ask — solvers, hierarchy, control loop, planner, CLI."""
 
 from taskqp.errors import SolverError, TaskqpError
-from taskqp.hierarchy import Hierarchy
-from taskqp.hierarchy_io import load_hierarchy
-from taskqp.report import SolverReport
+from taskqp.hierarchy.levels import Hierarchy
+from taskqp.hierarchy.toml_io import load_hierarchy
+from taskqp.solvers.report import SolverReport
 from taskqp.simulation import SimulationLog, simulate
-from taskqp.stpik import STPIK
-from taskqp.hqp import HQP
+from taskqp.solvers.stpik.solver import STPIK
+from taskqp.solvers.hqp.cascade import HQP
 
 __version__ = "0.1.0"
 

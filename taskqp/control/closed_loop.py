@@ -15,11 +15,11 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from robots.actuators import DirectWrench
+from robots.actuation.actuators import DirectWrench
 from robots.errors import TaskqpError
-from robots.plant import Plant
+from robots.vehicle.plant import Plant
 from robots.validation import as_scalar
-from robots.vehicles import VehicleParameters
+from robots.vehicle.parameters import VehicleParameters
 from taskqp.control import symbolic as sx
 from taskqp.control.codegen import AUTO, CompiledFunction, compile_function
 from taskqp.control.laws import REFERENCE_SIZE

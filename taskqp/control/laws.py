@@ -16,9 +16,9 @@ import casadi as ca
 import numpy as np
 
 from robots.errors import TaskqpError
-from robots.hydrodynamics import cross
+from robots.vehicle.hydrodynamics import cross
 from robots.validation import as_scalar, as_vector
-from robots.vehicle_model import rotation
+from robots.vehicle.model import rotation
 from taskqp.control import symbolic as sx
 from taskqp.control.regressors import Regressor, regressor
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from robots.errors import TaskqpError
 from robots.rotations import skew
-from robots.vehicles import VehicleParameters
+from robots.vehicle.parameters import VehicleParameters
 from taskqp.control import symbolic as sx
 
 PERSISTENT_NAMES = ("GB_x", "GB_y", "GB_z", "F_x", "F_y", "F_z", "M_x", "M_y", "M_z")

@@ -7,9 +7,9 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from robots.actuators import DirectWrench, IdealThrusters, ThrusterDynamics
+from robots.actuation.actuators import DirectWrench, IdealThrusters, ThrusterDynamics
 from robots.errors import TaskqpError
-from robots.vehicles import VehicleParameters
+from robots.vehicle.parameters import VehicleParameters
 
 
 def cross(a, b):
@@ -39,7 +39,7 @@ def quaternion_rate(q, omega):
 
 
 def coriolis_force(M: np.ndarray, nu):
-    """C(nu) nu in the skew-symmetric form of Fossen 2011, Thm 3.2 (see robots.hydrodynamics)."""
+    """C(nu) nu in the skew-symmetric form of Fossen 2011, Thm 3.2 (see robots.vehicle.hydrodynamics)."""
     Mnu = ca.mtimes(ca.DM(M), nu)
     a, b = Mnu[0:3], Mnu[3:6]
     return ca.vertcat(cross(nu[3:6], a), cross(nu[0:3], a) + cross(nu[3:6], b))
@@ -54,7 +54,7 @@ def restoring_force(vehicle: VehicleParameters, R):
 
 
 def acceleration(vehicle: VehicleParameters, R, nu, tau, current_B):
-    """nu_dot of Eq. (2.20) in the form M_RB nu_dot + M_A nu_r_dot (see robots.vehicle_model)."""
+    """nu_dot of Eq. (2.20) in the form M_RB nu_dot + M_A nu_r_dot (see robots.vehicle.model)."""
     nu_r = nu - ca.vertcat(current_B, ca.DM.zeros(3))
     current_rate = ca.vertcat(cross(current_B, nu[3:6]), ca.DM.zeros(3))
     damping = (ca.DM(vehicle.linear_damping) + ca.DM(vehicle.quadratic_damping) * ca.fabs(nu_r)) * nu_r
@@ -70,7 +70,7 @@ def acceleration(vehicle: VehicleParameters, R, nu, tau, current_B):
 
 
 def actuator_command(actuators, tau_c):
-    """(u, number saturated): the allocation of robots.actuators, Eq. (2.26) / (3.29)."""
+    """(u, number saturated): the allocation of robots.actuation.actuators, Eq. (2.26) / (3.29)."""
     if isinstance(actuators, DirectWrench):
         return tau_c, ca.SX(0)
     raw = ca.mtimes(ca.DM(actuators.allocator.pseudo_inverse), tau_c)
@@ -86,7 +86,7 @@ def actuator_command(actuators, tau_c):
 
 
 def actuator_wrench(actuators, state, u, nu_r):
-    """tau_v on the hull (robots.actuators: wrench)."""
+    """tau_v on the hull (robots.actuation.actuators: wrench)."""
     if isinstance(actuators, DirectWrench):
         return u
     tcm = ca.DM(actuators.layout.tcm)
@@ -130,7 +130,7 @@ def plant_wrench(actuators, x, u, current_I):
 
 
 def rk4_step(f, x, dt: float):
-    """One RK4 step of x_dot = f(x), quaternion x[3:7] renormalised (as robots.vehicle_model.rk4_step)."""
+    """One RK4 step of x_dot = f(x), quaternion x[3:7] renormalised (as robots.vehicle.model.rk4_step)."""
     k1 = f(x)
     k2 = f(x + 0.5 * dt * k1)
     k3 = f(x + 0.5 * dt * k2)

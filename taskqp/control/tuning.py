@@ -13,7 +13,7 @@ import numpy as np
 
 from robots.errors import TaskqpError
 from robots.validation import as_scalar
-from robots.vehicles import VehicleParameters
+from robots.vehicle.parameters import VehicleParameters
 from taskqp.control.laws import PID, AdaptiveLaw
 
 

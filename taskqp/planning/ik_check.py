@@ -26,7 +26,7 @@ from robots import UVMS
 from taskqp.planning.scene import Scene
 from taskqp.planning.suite import TaskSuite, build_suite
 from taskqp.planning.trajectory import Trajectory
-from taskqp.stpik import STPIK
+from taskqp.solvers.stpik.solver import STPIK
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,7 @@ from taskqp.planning.replanning import DeltaTEstimator, Observation, ReplanConfi
 from taskqp.planning.suite import SuiteTasks, TaskSuite, build_suite
 from taskqp.planning.trajectory import Trajectory, time_parametrise
 from taskqp.simulation import SimulationLog, simulate
-from taskqp.stpik import STPIK
+from taskqp.solvers.stpik.solver import STPIK
 
 CLOCKS = ("simulated", "realtime")
 

@@ -23,7 +23,7 @@ import numpy as np
 from robots import UVMS
 from tasks import EndEffectorPosition, joint_limits
 from taskqp.errors import TaskqpError
-from taskqp.hierarchy import Hierarchy
+from taskqp.hierarchy.levels import Hierarchy
 from taskqp.planning.scene import Box, Scene, Sphere
 from taskqp.planning.scene_tasks import (
     ObstacleClearance,

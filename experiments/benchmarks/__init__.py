@@ -1,0 +1,1 @@
+"""Timing benchmarks (``taskqp bench``): medians, ratios measured side by side."""

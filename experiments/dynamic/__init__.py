@@ -1,0 +1,1 @@
+"""Dynamic-control experiments (thesis ch. 3): adaptive control, thrusters, ROBUST."""

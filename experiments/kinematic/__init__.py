@@ -1,0 +1,1 @@
+"""Kinematic-control experiments (thesis ch. 4): DexROV, DLS, solver comparisons."""

@@ -1,0 +1,1 @@
+"""Motion-planning experiments (thesis ch. 5)."""

@@ -1,0 +1,1 @@
+"""Actuation: thruster layouts (TCM), allocation, thruster and actuator models."""

@@ -1,0 +1,1 @@
+"""The vehicle: hydrodynamic parameters and presets, the model (Fossen), current, the plant."""

@@ -1,0 +1,70 @@
+"""The simulated vehicle: hull dynamics (Eq. 2.20) plus actuator states, one RK4 step at a time."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robots.errors import TaskqpError
+from robots.rotations import rpy_to_quaternion
+from robots.validation import as_unit_quaternion, as_vector
+from robots.vehicle.model import QUATERNION, RIGID_STATE_SIZE, TWIST, VehicleModel, quaternion_rate, rk4_step, rotation
+from robots.vehicle.parameters import VehicleParameters
+
+
+class Plant:
+    """State ``x = [eta1, Q, nu, actuator states]``; input ``u`` as the actuators take it
+    (wrench, thrusts or voltages), held over the step; current nu_c^I [m/s] held too."""
+
+    def __init__(self, vehicle: VehicleParameters, actuators) -> None:
+        self.vehicle = vehicle
+        self.model = VehicleModel(vehicle)
+        self.actuators = actuators
+        self.n_states = RIGID_STATE_SIZE + actuators.n_states
+
+    def initial_state(self, position=(0.0, 0.0, 0.0), rpy=None, *, quaternion=None, nu=None, actuator_state=None) -> np.ndarray:
+        """Validated state vector; orientation from ``rpy`` or ``quaternion`` (identity by default)."""
+        if quaternion is None:
+            quaternion = rpy_to_quaternion(np.zeros(3) if rpy is None else rpy)
+        parts = [
+            as_vector(position, 3, "position"),
+            as_unit_quaternion(quaternion),
+            as_vector(np.zeros(6) if nu is None else nu, 6, "nu"),
+            as_vector(np.zeros(self.actuators.n_states) if actuator_state is None else actuator_state, self.actuators.n_states, "actuator_state"),
+        ]
+        return np.concatenate(parts)
+
+    def relative_twist(self, x: np.ndarray, current_I: np.ndarray) -> np.ndarray:
+        """nu_r = nu - [R^T nu_c^I, 0] of Eq. (2.19)."""
+        nu_r = x[TWIST].copy()
+        nu_r[:3] -= rotation(x[QUATERNION]).T @ current_I
+        return nu_r
+
+    def wrench(self, x: np.ndarray, u: np.ndarray, current_I: np.ndarray) -> np.ndarray:
+        """tau_v acting on the hull in state x [N, N m]."""
+        return self.actuators.wrench(x[RIGID_STATE_SIZE:], u, self.relative_twist(x, current_I))
+
+    def derivative(self, x: np.ndarray, u: np.ndarray, current_I: np.ndarray) -> np.ndarray:
+        q, nu = x[QUATERNION], x[TWIST]
+        R = rotation(q)
+        current_B = R.T @ current_I
+        nu_r = nu.copy()
+        nu_r[:3] -= current_B
+        actuator_state = x[RIGID_STATE_SIZE:]
+        tau = self.actuators.wrench(actuator_state, u, nu_r)
+        return np.concatenate(
+            (
+                R @ nu[:3],
+                quaternion_rate(q, nu[3:]),
+                self.model.acceleration(R, nu, tau, current_B),
+                self.actuators.state_derivative(actuator_state, u),
+            )
+        )
+
+    def step(self, x: np.ndarray, u: np.ndarray, current_I: np.ndarray, dt: float) -> np.ndarray:
+        """x after dt [s] by RK4 on [eta1, Q, nu, actuator states] (quaternion renormalised).
+
+        Raises TaskqpError when the result is not finite (bad x, u or current, or a step too long)."""
+        x_next = rk4_step(lambda y: self.derivative(y, u, current_I), x, dt)
+        if not np.all(np.isfinite(x_next)):
+            raise TaskqpError(f"Plant.step gave a non-finite state: check x, u, current_I and dt = {dt!r} for {self.vehicle.name}")
+        return x_next

@@ -1,0 +1,1 @@
+"""Damped least squares at one level: the strategy interface and the §4.2 strategies."""

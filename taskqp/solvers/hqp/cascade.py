@@ -1,0 +1,240 @@
+"""Hierarchical quadratic programming (thesis §2.4.6): strict priority by a cascade of QPs.
+
+The baseline STPIK is compared with (Kanoun et al. 2011, Escande et al. 2014 style). Each step:
+
+1. every enabled task is evaluated once (:func:`taskqp.solvers.hqp.problem.evaluate`): an equality
+   task gives its Jacobian and CLIK reference r = sigma_dot_d + K sigma_tilde (Eq. 2.43); a
+   set-based task gives the inequality on its next-step value,
+   sigma_s,l <= sigma + J zeta dt <= sigma_s,u (its safety thresholds, Fig. 4.1);
+2. level by level, one QP (:func:`taskqp.solvers.hqp.problem.assemble`): the level's equality tasks
+   are the least-squares objective ||A zeta - r||^2, its set-based tasks inequalities relaxed
+   by slacks v minimised in the same objective; the task rates A zeta of the equality levels
+   above and the set-based rows of the levels above, with their optimal slacks v*, are
+   constraints, and so are the constraints that bind with a nonzero multiplier (frozen as
+   equalities); velocity limits are hard bounds; rho ||zeta||^2 (rho tiny) keeps every QP
+   strictly convex; a last QP, min ||zeta||_W^2 under all the levels' constraints, picks the
+   minimum-norm solution among the optima (what STPIK's pseudo-inverses give). Every QP is
+   feasible by construction (the previous level's solution satisfies it), so an infeasible
+   set-based level gives its least-violating solution, never an exception;
+3. a level of set-based tasks only that the solution so far already satisfies changes nothing
+   (its slacks are zero and that solution stays the minimum-norm one): it is not solved;
+4. every QP's KKT residuals are checked (they decide, not the backend's status); a
+   warm-started solve that fails the check is redone cold; a backend that still fails raises
+   :class:`SolverError` with the level and its status.
+
+``backend="daqp-hierarchical"`` solves the whole cascade in one call to DAQP's native
+hierarchical least squares instead (:mod:`taskqp.solvers.hqp.daqp_native`).
+
+Report (same fields as STPIK's): ``active`` the set-based tasks past an activation threshold
+(Eq. 4.1, a property of the state, for comparison with STPIK); ``branch`` the set-based tasks
+whose inequality is binding at the solution; ``admissible`` False when some set-based task had
+to be relaxed (nonzero slack: its next-step value leaves its safety thresholds); ``damping``
+sqrt(rho) per solved level (the Tikhonov term is damped least squares, Eq. 2.44);
+``extra["slacks"]`` each set-based task's slack v (rate units), ``extra["qps"]`` the number
+of QPs solved, ``extra["iterations"]``, ``extra["status"]`` per solved level.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from robots.validation import as_scalar, as_vector
+from taskqp.solvers.hqp.daqp_native import DAQPHierarchy
+from taskqp.errors import SolverError, TaskqpError
+from taskqp.hierarchy.levels import Hierarchy
+from taskqp.solvers.hqp.problem import (
+    Constraints,
+    Evaluation,
+    LevelQP,
+    LevelRows,
+    QPResult,
+    assemble,
+    evaluate,
+    kkt_residuals,
+    minimum_norm_rows,
+    slack_of,
+    strictly_active,
+)
+from taskqp.solvers.hqp.backends import BACKENDS, make_backend, require
+from taskqp.solvers.report import SolverReport
+from taskqp.simulation import DEFAULT_DT
+
+#: rho of the Tikhonov term: it only has to make every QP strictly convex (the minimum-norm
+#: level does the selection); it biases a level's task rates by ~rho / s_min^2 (< 1e-7 on the
+#: arms of robots.arms away from singularities). Below ~1e-9 DAQP's factorisations fail near
+#: singular configurations (compare-solvers).
+DEFAULT_REGULARIZATION = 1e-9
+#: Accepted KKT residuals (infinity norm) of a level's QP, relative to 1 + ||g||_inf.
+RESIDUAL_TOLERANCE = 1e-6
+#: A set-based row closer than this to a bound (rate units) counts as binding.
+BINDING_TOLERANCE = 1e-7
+
+
+def velocity_bounds(robot, velocity_limits) -> np.ndarray:
+    """|zeta| <= b (nv,): default vehicle unbounded, joints from the arm; np.inf disables."""
+    nv = robot.nv
+    if velocity_limits is None:
+        limits = np.full(nv, np.inf)
+        limits[robot.arm_slice] = robot.arm.velocity_limits
+        return limits
+    limits = np.broadcast_to(np.asarray(velocity_limits, dtype=float), (nv,)).copy()
+    if np.any(np.isnan(limits)) or np.any(limits <= 0):
+        raise TaskqpError(f"velocity_limits must be > 0 (inf allowed), got {velocity_limits!r}")
+    return limits
+
+
+class HQP:
+    """``HQP(hierarchy, backend="proxqp", ...).solve(state, t) -> SolverReport`` (``report.zeta``).
+
+    ``backend``: "proxqp" (proxsuite dense, warm-started; default), "osqp", "clarabel",
+    "daqp" (through qpsolvers) or "daqp-hierarchical" (DAQP's native hierarchy). ``dt`` [s]:
+    the control period of the next-step constraints of set-based tasks (use the simulation's).
+    ``regularization``: rho of the Tikhonov term (> 0). ``weights``: diagonal W (nv,) of the
+    regularisation rho zeta^T W zeta (it picks the minimum-W-norm solution, as Eq. 2.41 does
+    in STPIK). ``velocity_limits``: bounds on |zeta| (nv,) (default: vehicle unbounded,
+    joints from the arm; np.inf disables).
+    """
+
+    name = "hqp"
+
+    def __init__(
+        self,
+        hierarchy: Hierarchy,
+        backend: str = "proxqp",
+        *,
+        dt: float = DEFAULT_DT,
+        regularization: float = DEFAULT_REGULARIZATION,
+        weights=None,
+        velocity_limits=None,
+    ) -> None:
+        if not isinstance(hierarchy, Hierarchy):
+            raise TaskqpError(f"HQP needs a taskqp.Hierarchy, got {type(hierarchy).__name__}")
+        if backend not in BACKENDS:
+            raise TaskqpError(f"unknown HQP backend {backend!r}; valid backends: {', '.join(BACKENDS)}")
+        require(backend)
+        self.hierarchy = hierarchy
+        self.robot = hierarchy.robot
+        self.backend = backend
+        self.dt = as_scalar(dt, "dt", positive=True)
+        rho = as_scalar(regularization, "regularization", positive=True)
+        nv = self.robot.nv
+        w = np.ones(nv) if weights is None else as_vector(weights, nv, "weights")
+        if np.any(w <= 0) or not np.all(np.isfinite(w)):
+            raise TaskqpError(f"weights must be finite and > 0, got {w}")
+        self.weights = w
+        self.regularization = rho * w
+        self.velocity_limits = velocity_bounds(self.robot, velocity_limits)
+        self._native = DAQPHierarchy() if backend == "daqp-hierarchical" else None
+        self._qp_backend = None if self._native is not None else make_backend(backend)
+        self._version = hierarchy.version
+
+    # ------------------------------------------------------------------ the cascade
+    def _solve_level(self, rows: LevelRows, qp: LevelQP) -> QPResult:
+        """One QP with the KKT residual check, which decides: a finite answer within
+        RESIDUAL_TOLERANCE is accepted whatever the backend's status (e.g. an iteration limit
+        reached a hair above its own tolerance); a failed warm-started solve is redone cold."""
+        result = None
+        tolerance = RESIDUAL_TOLERANCE * (1.0 + float(np.max(np.abs(qp.g), initial=0.0)))
+        for cold in (False, True):
+            result = self._qp_backend.solve(qp, rows.index, cold=cold)
+            if np.all(np.isfinite(result.x)):
+                primal, dual = kkt_residuals(qp, result)
+                if primal <= tolerance and dual <= tolerance:
+                    return result
+        names = ", ".join(rows.equality_names + rows.set_names)
+        detail = f"status {result.status}"
+        if np.all(np.isfinite(result.x)):
+            primal, dual = kkt_residuals(qp, result)
+            detail += f", KKT residuals primal {primal:.2e} dual {dual:.2e} above {tolerance:.1e}"
+        raise SolverError(f"HQP level {rows.index} ({names}): backend {self.backend!r} failed: {detail}", level=rows.index, status=result.status)
+
+    def _cascade(self, levels: tuple[LevelRows, ...]) -> tuple[np.ndarray, dict]:
+        nv = self.robot.nv
+        zeta = np.zeros(nv)
+        above = Constraints(nv, float(np.sqrt(self.regularization.min())))
+        bounds = self.velocity_limits.copy()  # a frozen variable's bound is held by E instead
+        statuses, iterations, damping = [], [], []
+        for rows in levels:
+            if not rows.m and not rows.k:
+                continue
+            slack = slack_of(rows.C, rows.lower, rows.upper, zeta)
+            needs_qp = above.rank < nv and (rows.m or np.any(slack != 0.0))
+            frozen_rows, frozen_variables = np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+            if needs_qp:
+                qp = assemble(rows, above, zeta, self.regularization, bounds)
+                result = self._solve_level(rows, qp)
+                zeta = np.clip(result.x[:nv], -self.velocity_limits, self.velocity_limits)
+                slack = slack_of(rows.C, rows.lower, rows.upper, zeta)
+                frozen_rows, frozen_variables = strictly_active(qp, result, nv)
+                statuses.append(result.status)
+                iterations.append(result.iterations)
+                damping.append(float(np.sqrt(self.regularization.min())))
+            above.add_equality(rows.A)
+            above.add_inequality(rows.C, rows.lower, rows.upper, slack)  # rows as indexed in qp.C
+            if frozen_rows.size or frozen_variables.size:
+                above.freeze(np.vstack((above.C[frozen_rows], np.eye(nv)[frozen_variables])), frozen_rows)
+                bounds[frozen_variables] = np.inf
+        if above.rank < nv:  # the minimum-norm level
+            rows = minimum_norm_rows(nv, len(levels))
+            result = self._solve_level(rows, assemble(rows, above, zeta, self.weights, bounds))
+            zeta = np.clip(result.x[:nv], -self.velocity_limits, self.velocity_limits)
+            statuses.append(result.status)
+            iterations.append(result.iterations)
+        return zeta, {"status": statuses, "iterations": iterations, "damping": tuple(damping)}
+
+    def _hierarchical(self, levels: tuple[LevelRows, ...]) -> tuple[np.ndarray, dict]:
+        zeta, status, ok, iterations = self._native.solve(levels, self.weights, self.velocity_limits)
+        if not ok or not np.all(np.isfinite(zeta)):
+            raise SolverError(f"HQP: backend 'daqp-hierarchical' failed: status {status}", status=status)
+        zeta = np.clip(zeta, -self.velocity_limits, self.velocity_limits)
+        return zeta, {"status": [status], "iterations": [iterations], "damping": (float(np.sqrt(self.regularization.min())),)}
+
+    # ------------------------------------------------------------------ public
+    def solve(self, state, t: float = 0.0) -> SolverReport:
+        """zeta_d for ``state`` at time ``t`` [s] (the references' clock)."""
+        start = time.perf_counter()
+        if self.hierarchy.version != self._version:
+            self._version = self.hierarchy.version
+            if self._qp_backend is not None:
+                self._qp_backend.reset()
+        evaluation = evaluate(self.hierarchy, state, t, self.dt)
+        solve = self._hierarchical if self._native is not None else self._cascade
+        zeta, info = solve(evaluation.levels)
+        if not np.all(np.isfinite(zeta)):
+            raise SolverError(f"HQP ({self.backend}) produced a non-finite solution; check the tasks' Jacobians and gains")
+        slacks, binding = self._set_based_outcome(evaluation, zeta)
+        return SolverReport(
+            zeta=zeta,
+            solver=f"{self.name}-{self.backend}",
+            active=evaluation.active,
+            branch=binding,
+            branches_evaluated=1,
+            admissible=all(abs(v) <= BINDING_TOLERANCE for v in slacks.values()),
+            task_errors=evaluation.task_errors,
+            damping=info["damping"],
+            scale=1.0,
+            time_s=time.perf_counter() - start,
+            extra={"slacks": slacks, "qps": len(info["status"]), "iterations": info["iterations"], "status": info["status"]},
+        )
+
+    @staticmethod
+    def _set_based_outcome(evaluation: Evaluation, zeta: np.ndarray) -> tuple[dict[str, float], tuple[str, ...]]:
+        """Each set-based task's slack at the solution, and the tasks whose inequality binds."""
+        slacks: dict[str, float] = {}
+        binding: list[str] = []
+        for rows in evaluation.levels:
+            if not rows.k:
+                continue
+            rate = rows.C @ zeta
+            slack = rate - np.clip(rate, rows.lower, rows.upper)
+            tight = (np.abs(rate - rows.upper) <= BINDING_TOLERANCE) | (np.abs(rate - rows.lower) <= BINDING_TOLERANCE)
+            for name, v, is_tight in zip(rows.set_names, slack, tight):
+                slacks[name] = float(v)
+                if is_tight or abs(v) > BINDING_TOLERANCE:
+                    binding.append(name)
+        return slacks, tuple(binding)
+
+
+__all__ = ["DEFAULT_REGULARIZATION", "HQP", "velocity_bounds"]

@@ -1,0 +1,1 @@
+"""Tools around the library: command line, registry, campaign runner, progress, timing, plots."""

@@ -1,0 +1,147 @@
+"""The ``taskqp`` command line: ``list``, ``run <experiment>``, ``bench [name ...]``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from taskqp.tools import registry
+from taskqp.errors import TaskqpError
+from taskqp.tools.progress import ProgressBar
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None if np.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def _cmd_list(_args) -> int:
+    table = registry.experiments()
+    width = max((len(n) for n in table), default=0)
+    for name, experiment in table.items():
+        print(f"{name:<{width}}  {experiment.description}")
+    benches = registry.benchmarks()
+    if benches:
+        print("\nbenchmarks (taskqp bench NAME):")
+        width = max(len(n) for n in benches)
+        for name, bench in benches.items():
+            print(f"  {name:<{width}}  {bench.description}")
+    return 0
+
+
+def _experiment_parser(experiment: registry.Experiment) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=f"taskqp run {experiment.name}", description=experiment.description)
+    parser.add_argument("--out", type=Path, default=Path("results"), help="results root (default: ./results)")
+    for option in experiment.options:
+        flag = "--" + option.name.replace("_", "-")
+        if option.type is bool:
+            parser.add_argument(flag, dest=option.name, action=argparse.BooleanOptionalAction, default=option.default, help=option.help)
+        else:
+            parser.add_argument(flag, dest=option.name, type=option.type, default=option.default, help=f"{option.help} (default: {option.default})")
+    return parser
+
+
+def _cmd_run(args, rest: list[str]) -> int:
+    experiment = registry.lookup("experiment", args.experiment, registry.experiments())
+    options = vars(_experiment_parser(experiment).parse_args(rest))
+    out_dir = options.pop("out") / experiment.name
+    out_dir.mkdir(parents=True, exist_ok=True)
+    context = registry.RunContext(out_dir=out_dir, options=options, progress=ProgressBar())
+    start = time.perf_counter()
+    summary = experiment.run(context)
+    elapsed = time.perf_counter() - start
+    document = {
+        "experiment": experiment.name,
+        "options": options,
+        "elapsed_s": elapsed,
+        "machine": {"python": platform.python_version(), "platform": platform.platform(), "processor": platform.machine()},
+        **summary,
+    }
+    path = out_dir / "summary.json"
+    path.write_text(json.dumps(_jsonable(document), indent=2) + "\n")
+    print(f"{experiment.name}: done in {elapsed:.1f} s; summary in {path}")
+    for figure in sorted(out_dir.glob("*.png")):
+        print(f"  figure: {figure}")
+    return 0
+
+
+def format_table(rows: list[dict]) -> str:
+    """Rows of dicts as an aligned text table (floats with 4 significant digits)."""
+    if not rows:
+        return "(no rows)"
+    columns = list(dict.fromkeys(key for row in rows for key in row))
+
+    def cell(value) -> str:
+        if isinstance(value, float):
+            return f"{value:.4g}"
+        return "" if value is None else str(value)
+
+    cells = [[cell(row.get(c)) for c in columns] for row in rows]
+    widths = [max(len(c), *(len(r[i]) for r in cells)) for i, c in enumerate(columns)]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(columns, widths)), "  ".join("-" * w for w in widths)]
+    lines += ["  ".join(v.ljust(w) for v, w in zip(r, widths)) for r in cells]
+    return "\n".join(lines)
+
+
+def _cmd_bench(args) -> int:
+    table = registry.benchmarks()
+    names = args.names or list(table)
+    for name in names:
+        bench = registry.lookup("benchmark", name, table)
+        print(f"== {name}: {bench.description} (repeat {args.repeat}, medians)")
+        print(format_table(bench.run(args.repeat)))
+        print()
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="taskqp", description="Planning and control of underwater vehicle-manipulator systems.")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log at INFO level")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("list", help="name the experiments and benchmarks")
+    run = sub.add_parser("run", help="run one experiment on its embedded defaults", add_help=False)
+    run.add_argument("experiment")
+    bench = sub.add_parser("bench", help="run timing benchmarks and print a table")
+    bench.add_argument("names", nargs="*", help="benchmarks to run (default: all)")
+    bench.add_argument("--repeat", type=int, default=2000, help="timed repeats per case (default: 2000)")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    parser = build_parser()
+    args, rest = parser.parse_known_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        if args.command == "list":
+            return _cmd_list(args)
+        if args.command == "run":
+            return _cmd_run(args, rest)
+        if rest:
+            parser.error(f"unrecognized arguments: {' '.join(rest)}")
+        return _cmd_bench(args)
+    except TaskqpError as err:
+        print(f"taskqp: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

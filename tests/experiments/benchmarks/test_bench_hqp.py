@@ -1,0 +1,23 @@
+"""`taskqp bench hqp` and the shared bench problems."""
+
+from experiments.benchmarks.problems import jaco2_problem, uvms_problem
+from taskqp import STPIK
+from taskqp.tools import cli
+from taskqp.solvers.hqp.backends import BACKENDS
+
+
+def test_bench_problems_activate_a_joint_limit_on_part_of_the_run():
+    """(a') and (b') start with joint 4's limit active and have 7 limit tasks."""
+    for problem in (jaco2_problem(steps=8), uvms_problem(steps=8)):
+        solver = STPIK(problem.hierarchy)
+        assert len(problem.hierarchy.enabled_levels()[0]) == 7 and len(problem.states) == 8
+        assert ("joint_limit_3", "upper") in solver.solve(problem.states[0]).active
+
+
+def test_bench_hqp_prints_every_backend_beside_stpik(capsys):
+    """The bench prints a row per problem and solver, with STPIK's ratio 1."""
+    assert cli.main(["bench", "hqp", "--repeat", "3"]) == 0
+    out = capsys.readouterr().out
+    for name in ["stpik"] + [f"hqp-{b}" for b in BACKENDS]:
+        assert out.count(f" {name} ") == 4, name
+    assert "(a) Jaco2" in out and "(b) UVMS" in out and "(b') UVMS" in out and "ratio_to_stpik" in out

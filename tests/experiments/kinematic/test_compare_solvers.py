@@ -1,0 +1,48 @@
+"""`taskqp run compare-solvers` on its short setting, and its scenes."""
+
+import json
+
+import numpy as np
+
+from experiments.kinematic.compare_solvers import SOLVERS
+from experiments.kinematic.solver_scenes import build_hierarchy, make_robot, make_scene, start_state
+from taskqp.tools import cli
+
+
+def test_scenes_are_seeded_and_cover_both_robots():
+    """The same (seed, index) gives the same scene; even indices are the Jaco2, odd the UVMS."""
+    a, b = make_scene(3, seed=7), make_scene(3, seed=7)
+    assert a == b and a.robot == "uvms" and make_scene(2, seed=7).robot == "jaco2"
+    assert make_scene(3, seed=8) != a
+
+
+def test_outside_start_lies_between_safety_and_physical():
+    """A scene starting outside a limit has one joint past its safety but not its physical threshold."""
+    scene = next(s for s in (make_scene(i, 0) for i in range(40)) if s.start_outside)
+    q = np.array(scene.q0)
+    past = [j for j, (lo, hi) in enumerate(scene.safety) if not lo <= q[j] <= hi]
+    assert len(past) == 1
+    lo, hi = scene.physical[past[0]]
+    assert lo < q[past[0]] < hi
+    robot = make_robot(scene.robot)
+    assert build_hierarchy(scene, robot).task(f"joint_limit_{past[0]}").crossed(start_state(scene, robot)) is not None
+
+
+def test_compare_solvers_short_setting(tmp_path, capsys):
+    """3 scenes of 2 s: summary.json with every solver, both figures, the printed table, and
+    the HQP backends reaching the same final errors scene by scene."""
+    assert cli.main(["run", "compare-solvers", "--out", str(tmp_path), "--scenes", "3", "--duration", "2", "--workers", "1"]) == 0
+    out_dir = tmp_path / "compare-solvers"
+    summary = json.loads((out_dir / "summary.json").read_text())
+    assert summary["scenes"] == 3 and set(summary["solvers"]) == set(SOLVERS)
+    assert len(summary["per_scene"]) == 3
+    table = capsys.readouterr().out
+    for name in SOLVERS:
+        assert f"\n{name} " in table
+        stats = summary["solvers"][name]
+        assert stats["runs"] == 3 and 0.0 <= stats["success_rate"] <= 1.0
+    for figure in ("time_per_step.png", "violations.png"):
+        assert (out_dir / figure).stat().st_size > 1000
+    for scene in summary["per_scene"]:
+        errors = [m["final_position_error_m"] for n, m in scene["runs"].items() if n.startswith("hqp-") and "failed" not in m]
+        assert len(errors) == 5 and max(errors) - min(errors) < 1e-3, errors
