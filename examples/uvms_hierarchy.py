@@ -12,19 +12,27 @@ import argparse
 import numpy as np
 
 import robots
-import tasks
 import taskqp
+import tasks
 from taskqp.trajectories import Segment
 
 
 def build() -> tuple[taskqp.Hierarchy, robots.State]:
     arm = robots.arms.jaco2_7dof_spherical()  # thesis Table 5.1
-    uvms = robots.UVMS(arm, mount=robots.mount_from([0.2, 0.0, 0.15], [np.pi, 0.0, 0.0]))  # arm under the hull
+    uvms = robots.UVMS(
+        arm, mount=robots.mount_from([0.2, 0.0, 0.15], [np.pi, 0.0, 0.0])
+    )  # arm under the hull
     state = uvms.state(position=[0.0, 0.0, 8.0], q=[0.0, 0.8, 0.0, 1.6, 0.0, 0.8, 0.0])  # 8 m deep [m, rad]
     start = uvms.frame_pose(state)[0]
     goal = start + np.array([0.6, 0.2, 0.3])  # [m], NED: +z is down
-    valve_guard = tasks.Obstacle(start + np.array([0.3, 0.1, 0.15]) + [0.0, 0.0, -0.12], radius=0.05, name="guard")
-    seabed = tasks.HeightMap(np.linspace(-5, 5, 11), np.linspace(-5, 5, 11), 9.8 + 0.05 * np.add.outer(np.arange(11), np.arange(11)) * 0.1)
+    valve_guard = tasks.Obstacle(
+        start + np.array([0.3, 0.1, 0.15]) + [0.0, 0.0, -0.12], radius=0.05, name="guard"
+    )
+    seabed = tasks.HeightMap(
+        np.linspace(-5, 5, 11),
+        np.linspace(-5, 5, 11),
+        9.8 + 0.05 * np.add.outer(np.arange(11), np.arange(11)) * 0.1,
+    )
     safety = tasks.joint_limits(uvms, margin=0.05) + [
         tasks.ObstacleDistance(uvms, valve_guard, "ee", minimum=0.10),
         tasks.ObstacleDistance(uvms, valve_guard, "joint6", minimum=0.10),  # the wrist
@@ -52,7 +60,12 @@ def main(argv: list[str] | None = None) -> dict:
     if args.plot:
         from taskqp.tools.plots import plot_set_based
 
-        plot_set_based(log, ["ee_guard_distance", "joint6_guard_distance", "vehicle_minimum_altitude"], args.plot, units="m")
+        plot_set_based(
+            log,
+            ["ee_guard_distance", "joint6_guard_distance", "vehicle_minimum_altitude"],
+            args.plot,
+            units="m",
+        )
     result = {
         "final_position_error_m": float(log.errors["ee_position"][-1]),
         "min_clearance_ee_m": float(np.nanmin(log.values["ee_guard_distance"])),

@@ -10,9 +10,9 @@ Frames of every arm model (the names other modules rely on):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -101,7 +101,7 @@ class Arm:
         links: Sequence[LinkInertia] | None = None,
         tool: pin.SE3 | None = None,
         name: str = "arm",
-    ) -> "Arm":
+    ) -> Arm:
         """Build an arm from standard DH rows (a [m], alpha [rad], d [m], theta_offset [rad]).
 
         Joint i moves about (revolute) or along (prismatic) the z axis of DH frame i-1;
@@ -129,7 +129,9 @@ class Arm:
             model.upperPositionLimit[joint_id - 1] = min(upper[i], 1e10)
             row = dh_transform(a, alpha, d, offset)
             body = links[i] if links is not None else _default_link(row)
-            model.appendBodyToJoint(joint_id, body.to_pinocchio(), row if links is not None else pin.SE3.Identity())
+            model.appendBodyToJoint(
+                joint_id, body.to_pinocchio(), row if links is not None else pin.SE3.Identity()
+            )
             model.addFrame(pin.Frame(f"joint{i + 1}", joint_id, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
             model.addFrame(pin.Frame(f"link{i + 1}", joint_id, row, pin.FrameType.OP_FRAME))
             parent, placement = joint_id, row
@@ -139,7 +141,7 @@ class Arm:
         return cls(name, model, lower, upper, vmax, types, table)
 
     @classmethod
-    def from_urdf(cls, path: str | Path, *, ee_frame: str | None = None, name: str | None = None) -> "Arm":
+    def from_urdf(cls, path: str | Path, *, ee_frame: str | None = None, name: str | None = None) -> Arm:
         """Load a fixed-base arm from a URDF through Pinocchio.
 
         Joint limits and velocity limits come from the URDF. Frames ``joint{i}`` and
@@ -164,7 +166,10 @@ class Arm:
         last_frame = model.frames[model.nframes - 1].name
         for joint_id in range(1, model.njoints):
             if model.joints[joint_id].nv != 1:
-                raise TaskqpError(f"URDF joint {model.names[joint_id]!r} has {model.joints[joint_id].nv} DOF; only 1-DOF joints are supported")
+                raise TaskqpError(
+                    f"URDF joint {model.names[joint_id]!r} has {model.joints[joint_id].nv} DOF; only 1-DOF "
+                    f"joints are supported"
+                )
             for alias in (f"joint{joint_id}", f"link{joint_id}"):
                 if not model.existFrame(alias):  # the URDF's own names win
                     model.addFrame(pin.Frame(alias, joint_id, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
@@ -174,7 +179,9 @@ class Arm:
             raise TaskqpError(f"ee_frame {source!r} is not a frame of {path}; frames: {names}")
         frame = model.frames[model.getFrameId(source)]
         model.addFrame(pin.Frame("ee", frame.parentJoint, frame.placement, pin.FrameType.OP_FRAME))
-        types = tuple(PRISMATIC if "P" in model.joints[j].shortname() else REVOLUTE for j in range(1, model.njoints))
+        types = tuple(
+            PRISMATIC if "P" in model.joints[j].shortname() else REVOLUTE for j in range(1, model.njoints)
+        )
         lower = np.array(model.lowerPositionLimit, dtype=float)
         upper = np.array(model.upperPositionLimit, dtype=float)
         vmax = np.array(model.velocityLimit, dtype=float)
@@ -192,7 +199,8 @@ def _dh_table(rows) -> np.ndarray:
         row = list(row) if not isinstance(row, np.ndarray) else row.tolist()
         if len(row) != 4:
             raise TaskqpError(
-                f"DH row {i} must have 4 entries (a [m], alpha [rad], d [m], theta_offset [rad]), got {len(row)}: {row!r}"
+                f"DH row {i} must have 4 entries (a [m], alpha [rad], d [m], theta_offset [rad]), got "
+                f"{len(row)}: {row!r}"
             )
         table[i] = as_vector(row, 4, f"DH row {i}")
     return table

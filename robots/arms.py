@@ -30,7 +30,15 @@ def jaco2_7dof_spherical() -> Arm:
         (0.0, 90 * _DEG, 0.0, 0.0),
         (0.0, 0.0, 0.2638, 0.0),
     ]
-    limits = [None, (-133 * _DEG, 133 * _DEG), None, (-150 * _DEG, 150 * _DEG), None, (-115 * _DEG, 115 * _DEG), None]
+    limits = [
+        None,
+        (-133 * _DEG, 133 * _DEG),
+        None,
+        (-150 * _DEG, 150 * _DEG),
+        None,
+        (-115 * _DEG, 115 * _DEG),
+        None,
+    ]
     velocity = [36 * _DEG] * 4 + [48 * _DEG] * 3
     masses = [0.75, 0.99, 0.68, 0.46, 0.46, 0.46, 0.60]
     return Arm.from_dh(rows, limits, velocity, links=_links(rows, masses), name="jaco2_7dof_spherical")
@@ -114,7 +122,15 @@ def kinova_gen3_7dof() -> Arm:
     alphas = [90 * _DEG] * 6 + [180 * _DEG]
     offsets = [0.0] + [180 * _DEG] * 6
     rows = [(0.0, alpha, di, off) for alpha, di, off in zip(alphas, d, offsets)]
-    limits = [None, (-128.9 * _DEG, 128.9 * _DEG), None, (-147.8 * _DEG, 147.8 * _DEG), None, (-120.3 * _DEG, 120.3 * _DEG), None]
+    limits = [
+        None,
+        (-128.9 * _DEG, 128.9 * _DEG),
+        None,
+        (-147.8 * _DEG, 147.8 * _DEG),
+        None,
+        (-120.3 * _DEG, 120.3 * _DEG),
+        None,
+    ]
     velocity = [1.39] * 4 + [1.22] * 3
     masses = [1.38, 1.16, 1.16, 0.93, 0.68, 0.68, 0.50]
     return Arm.from_dh(rows, limits, velocity, links=_links(rows, masses), name="kinova_gen3_7dof")

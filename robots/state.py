@@ -46,12 +46,21 @@ class State:
         object.__setattr__(self, "position", _frozen(as_vector(self.position, 3, "position")))
         object.__setattr__(self, "quaternion", _frozen(as_unit_quaternion(self.quaternion)))
         object.__setattr__(self, "q", _frozen(as_vector(self.q, None, "q")))
-        object.__setattr__(self, "configuration", _frozen(_configuration(self.position, self.quaternion, self.q, self.floating)))
+        object.__setattr__(
+            self,
+            "configuration",
+            _frozen(_configuration(self.position, self.quaternion, self.q, self.floating)),
+        )
 
     @classmethod
     def _trusted(
-        cls, position: np.ndarray, quaternion: np.ndarray, q: np.ndarray, floating: bool, configuration: np.ndarray | None = None
-    ) -> "State":
+        cls,
+        position: np.ndarray,
+        quaternion: np.ndarray,
+        q: np.ndarray,
+        floating: bool,
+        configuration: np.ndarray | None = None,
+    ) -> State:
         """Build without validation, for arrays the library has just computed itself."""
         state = object.__new__(cls)
         object.__setattr__(state, "position", _frozen(position))

@@ -8,7 +8,7 @@ which is Eq. (2.32)-(2.35).
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -31,7 +31,9 @@ class UVMS:
     the body frame B (for a fixed base: in the inertial frame).
     """
 
-    def __init__(self, arm: Arm, vehicle=None, mount: pin.SE3 | None = None, *, floating: bool = True) -> None:
+    def __init__(
+        self, arm: Arm, vehicle=None, mount: pin.SE3 | None = None, *, floating: bool = True
+    ) -> None:
         if not isinstance(arm, Arm):
             raise TaskqpError(f"arm must be a robots.Arm, got {type(arm).__name__}")
         self.arm = arm
@@ -48,12 +50,14 @@ class UVMS:
         base_id = root.addFrame(pin.Frame("base", joint_id, self.mount, pin.FrameType.OP_FRAME))
         self.model: pin.Model = pin.appendModel(root, arm.model, base_id, pin.SE3.Identity())
         self.data: pin.Data = self.model.createData()
-        self._frame_ids = {frame.name: i for i, frame in enumerate(self.model.frames) if frame.name != "universe"}
+        self._frame_ids = {
+            frame.name: i for i, frame in enumerate(self.model.frames) if frame.name != "universe"
+        }
         self._oMf = self.data.oMf  # keep the container: indexing it is cheaper than data.oMf[...]
         self._cached_state: State | None = None
 
     @classmethod
-    def fixed_base(cls, arm: Arm, mount: pin.SE3 | None = None) -> "UVMS":
+    def fixed_base(cls, arm: Arm, mount: pin.SE3 | None = None) -> UVMS:
         """The arm alone, its base frame 0 at ``mount`` in the inertial frame (thesis' Jaco2 mock-up)."""
         return cls(arm, mount=mount, floating=False)
 
@@ -80,7 +84,9 @@ class UVMS:
         try:
             return self._frame_ids[frame]
         except (KeyError, TypeError):
-            raise TaskqpError(f"unknown frame {frame!r}; valid frames: {', '.join(self._frame_ids)}") from None
+            raise TaskqpError(
+                f"unknown frame {frame!r}; valid frames: {', '.join(self._frame_ids)}"
+            ) from None
 
     def __repr__(self) -> str:
         kind = "floating" if self.floating else "fixed-base"
@@ -134,7 +140,9 @@ class UVMS:
     def neutral_state(self) -> State:
         return self.state()
 
-    def random_state(self, rng: np.random.Generator, *, joint_range: float = np.pi, position_range: float = 1.0) -> State:
+    def random_state(
+        self, rng: np.random.Generator, *, joint_range: float = np.pi, position_range: float = 1.0
+    ) -> State:
         """A random state: joints uniform within their limits (or +-joint_range when continuous)."""
         lower = np.maximum(self.arm.lower, -joint_range)
         upper = np.minimum(self.arm.upper, joint_range)
@@ -142,7 +150,11 @@ class UVMS:
         if not self.floating:
             return self.state(q=q)
         quaternion = rng.normal(size=4)
-        return self.state(rng.uniform(-position_range, position_range, 3), q=q, quaternion=quaternion / np.linalg.norm(quaternion))
+        return self.state(
+            rng.uniform(-position_range, position_range, 3),
+            q=q,
+            quaternion=quaternion / np.linalg.norm(quaternion),
+        )
 
     def _check_state(self, state: State) -> None:
         if not isinstance(state, State):
@@ -243,15 +255,21 @@ def _as_se3(mount) -> pin.SE3:
     try:
         matrix = np.asarray(mount, dtype=float)
     except (TypeError, ValueError) as err:
-        raise TaskqpError(f"mount must be a pinocchio.SE3 or a 4x4 homogeneous matrix, got {mount!r}") from err
+        raise TaskqpError(
+            f"mount must be a pinocchio.SE3 or a 4x4 homogeneous matrix, got {mount!r}"
+        ) from err
     if matrix.shape != (4, 4) or not np.allclose(matrix[3], [0, 0, 0, 1]):
-        raise TaskqpError(f"mount must be a pinocchio.SE3 or a 4x4 homogeneous matrix, got shape {matrix.shape}")
+        raise TaskqpError(
+            f"mount must be a pinocchio.SE3 or a 4x4 homogeneous matrix, got shape {matrix.shape}"
+        )
     R = matrix[:3, :3]
     if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
         raise TaskqpError("mount rotation must be a proper rotation matrix")
     return pin.SE3(R, matrix[:3, 3])
 
 
-def mount_from(position: Sequence[float] = (0.0, 0.0, 0.0), rpy: Sequence[float] = (0.0, 0.0, 0.0)) -> pin.SE3:
+def mount_from(
+    position: Sequence[float] = (0.0, 0.0, 0.0), rpy: Sequence[float] = (0.0, 0.0, 0.0)
+) -> pin.SE3:
     """The arm base frame 0 in the body frame, from a position [m] and roll-pitch-yaw [rad]."""
     return pin.SE3(rpy_to_rotation(rpy), as_vector(position, 3, "mount position"))

@@ -3,11 +3,22 @@
 from taskqp.errors import SolverError, TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
 from taskqp.hierarchy.toml_io import load_hierarchy
-from taskqp.solvers.report import SolverReport
 from taskqp.simulation import SimulationLog, simulate
-from taskqp.solvers.stpik.solver import STPIK
 from taskqp.solvers.hqp.cascade import HQP
+from taskqp.solvers.report import SolverReport
+from taskqp.solvers.stpik.solver import STPIK
 
 __version__ = "0.1.0"
 
-__all__ = ["Hierarchy", "STPIK", "SolverError", "SimulationLog", "SolverReport", "TaskqpError", "load_hierarchy", "simulate", "__version__", "HQP"]
+__all__ = [
+    "HQP",
+    "STPIK",
+    "Hierarchy",
+    "SimulationLog",
+    "SolverError",
+    "SolverReport",
+    "TaskqpError",
+    "__version__",
+    "load_hierarchy",
+    "simulate",
+]

@@ -7,15 +7,15 @@ preallocated for the whole run.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
 from robots.validation import as_scalar
-from tasks import SetBasedTask
 from taskqp.errors import TaskqpError
+from tasks import SetBasedTask
 
 #: Sampling time of the kinematic loop [s] (100 Hz, as in the thesis).
 DEFAULT_DT = 0.01
@@ -42,10 +42,16 @@ class SimulationLog:
     final_state: object = None
 
     @classmethod
-    def allocate(cls, steps: int, nv: int, n: int, tasks) -> "SimulationLog":
+    def allocate(cls, steps: int, nv: int, n: int, tasks) -> SimulationLog:
         log = cls(
-            t=np.zeros(steps), zeta=np.zeros((steps, nv)), position=np.zeros((steps, 3)), quaternion=np.zeros((steps, 4)),
-            q=np.zeros((steps, n)), solve_time=np.zeros(steps), branches=np.zeros(steps, dtype=int), scale=np.ones(steps),
+            t=np.zeros(steps),
+            zeta=np.zeros((steps, nv)),
+            position=np.zeros((steps, 3)),
+            quaternion=np.zeros((steps, 4)),
+            q=np.zeros((steps, n)),
+            solve_time=np.zeros(steps),
+            branches=np.zeros(steps, dtype=int),
+            scale=np.ones(steps),
         )
         for task in tasks:
             log.values[task.name] = np.full((steps, task.dim), np.nan)
@@ -57,7 +63,10 @@ class SimulationLog:
 
     def save(self, path: str | Path) -> Path:
         """Write every array to one compressed .npz (task arrays as 'values/<name>', ...)."""
-        arrays = {k: getattr(self, k) for k in ("t", "zeta", "position", "quaternion", "q", "solve_time", "branches", "scale")}
+        arrays = {
+            k: getattr(self, k)
+            for k in ("t", "zeta", "position", "quaternion", "q", "solve_time", "branches", "scale")
+        }
         for group in ("values", "errors", "active"):
             for name, array in getattr(self, group).items():
                 arrays[f"{group}/{name}"] = array
@@ -70,9 +79,12 @@ class SimulationLog:
         return path
 
     @classmethod
-    def load(cls, path: str | Path) -> "SimulationLog":
+    def load(cls, path: str | Path) -> SimulationLog:
         with np.load(path) as data:
-            plain = {k: data[k] for k in ("t", "zeta", "position", "quaternion", "q", "solve_time", "branches", "scale")}
+            plain = {
+                k: data[k]
+                for k in ("t", "zeta", "position", "quaternion", "q", "solve_time", "branches", "scale")
+            }
             log = cls(**plain)
             for key in data.files:
                 group, _, name = key.partition("/")

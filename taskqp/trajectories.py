@@ -6,7 +6,7 @@ waypoint lists, and a pose trajectory combining a position path with an orientat
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -43,12 +43,18 @@ def trapezoidal(t: float, duration: float, accel_fraction: float = 0.2) -> tuple
     return 1.0 - 0.5 * a * rest * rest, a * rest
 
 
-def trapezoidal_samples(t: np.ndarray, duration: float, accel_fraction: float = 0.2) -> tuple[np.ndarray, np.ndarray]:
+def trapezoidal_samples(
+    t: np.ndarray, duration: float, accel_fraction: float = 0.2
+) -> tuple[np.ndarray, np.ndarray]:
     """:func:`trapezoidal` at every time of the array ``t`` (for references precomputed in bulk)."""
     ta, v, a = _trapezoid_constants(duration, accel_fraction)
     t = np.clip(np.asarray(t, dtype=float), 0.0, duration)
     rest = duration - t
-    s = np.where(t < ta, 0.5 * a * t**2, np.where(t <= duration - ta, 0.5 * a * ta**2 + v * (t - ta), 1.0 - 0.5 * a * rest**2))
+    s = np.where(
+        t < ta,
+        0.5 * a * t**2,
+        np.where(t <= duration - ta, 0.5 * a * ta**2 + v * (t - ta), 1.0 - 0.5 * a * rest**2),
+    )
     rate = np.where(t < ta, a * t, np.where(t <= duration - ta, v, a * rest))
     return s, rate
 
@@ -78,7 +84,9 @@ class Circle:
     With ``ramp`` > 0 the angular speed ramps up over the first ``ramp`` seconds (smooth start).
     """
 
-    def __init__(self, centre, radius: float, period: float, *, u=(0.0, 1.0, 0.0), v=(0.0, 0.0, 1.0), ramp: float = 0.0) -> None:
+    def __init__(
+        self, centre, radius: float, period: float, *, u=(0.0, 1.0, 0.0), v=(0.0, 0.0, 1.0), ramp: float = 0.0
+    ) -> None:
         self.centre = as_vector(centre, 3, "centre")
         self.radius = as_scalar(radius, "radius", positive=True)
         self.period = as_scalar(period, "period", positive=True)
@@ -109,7 +117,14 @@ class Waypoints:
     """Straight segments through ``points`` at a cruise ``speed`` [m/s] (trapezoidal per
     segment), optionally holding ``dwell`` seconds at each waypoint."""
 
-    def __init__(self, points: Sequence[Sequence[float]], speed: float, *, dwell: float = 0.0, accel_fraction: float = 0.2) -> None:
+    def __init__(
+        self,
+        points: Sequence[Sequence[float]],
+        speed: float,
+        *,
+        dwell: float = 0.0,
+        accel_fraction: float = 0.2,
+    ) -> None:
         points = [as_vector(p, None, f"waypoint {i}") for i, p in enumerate(points)]
         if len(points) < 2:
             raise TaskqpError("Waypoints needs at least two points")

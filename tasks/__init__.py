@@ -35,14 +35,15 @@ from tasks.vehicle import (
 )
 
 __all__ = [
-    "Altitude",
     "COMMAND_FRAMES",
+    "FALLBACK_DIRECTION",
+    "INERTIAL",
+    "Altitude",
     "Constant",
     "EndEffectorOrientation",
     "EndEffectorPose",
     "EndEffectorPosition",
     "EqualityTask",
-    "FALLBACK_DIRECTION",
     "FieldOfView",
     "FieldOfViewCone",
     "FlatSeabed",
@@ -50,7 +51,6 @@ __all__ = [
     "FramePose",
     "FramePosition",
     "HeightMap",
-    "INERTIAL",
     "JointLimit",
     "ManipulabilityGradient",
     "ManipulabilityLimit",

@@ -27,7 +27,11 @@ from tasks.references import Reference, as_reference
 
 
 def _gain(gain, dim: int, name: str) -> np.ndarray:
-    values = np.broadcast_to(np.asarray(gain, dtype=float), (dim,)).copy() if np.ndim(gain) == 0 else as_vector(gain, dim, f"{name} gain")
+    values = (
+        np.broadcast_to(np.asarray(gain, dtype=float), (dim,)).copy()
+        if np.ndim(gain) == 0
+        else as_vector(gain, dim, f"{name} gain")
+    )
     if not np.all(np.isfinite(values)) or np.any(values < 0):
         raise TaskqpError(f"{name} gain must be >= 0 and finite (scalar or length {dim}), got {gain!r}")
     values.setflags(write=False)
@@ -41,7 +45,9 @@ class Task(ABC):
 
     def __init__(self, robot: UVMS, dim: int, name: str) -> None:
         if not isinstance(robot, UVMS):
-            raise TaskqpError(f"a task's first argument must be the robot (robots.UVMS), got {type(robot).__name__}")
+            raise TaskqpError(
+                f"a task's first argument must be the robot (robots.UVMS), got {type(robot).__name__}"
+            )
         self.robot = robot
         self.dim = int(dim)
         self.name = str(name)
@@ -68,7 +74,9 @@ class Task(ABC):
 class EqualityTask(Task):
     """A task with a desired value: reference rate sigma_dot_d + K sigma_tilde (Eq. 2.43)."""
 
-    def __init__(self, robot: UVMS, dim: int, name: str, target, gain=1.0, *, value_dim: int | None = None) -> None:
+    def __init__(
+        self, robot: UVMS, dim: int, name: str, target, gain=1.0, *, value_dim: int | None = None
+    ) -> None:
         super().__init__(robot, dim, name)
         self.gain = _gain(gain, dim, name)
         self._value_dim = dim if value_dim is None else value_dim
@@ -76,7 +84,9 @@ class EqualityTask(Task):
 
     def set_target(self, target) -> None:
         """Change sigma_d: a constant (vector) or a callable t -> (sigma_d, sigma_dot_d)."""
-        self.reference: Reference = as_reference(target, self._value_dim, self.dim, self.name, self._normalise_target)
+        self.reference: Reference = as_reference(
+            target, self._value_dim, self.dim, self.name, self._normalise_target
+        )
 
     def _normalise_target(self, target) -> np.ndarray:
         return as_vector(target, self._value_dim, f"{self.name} target")
@@ -131,7 +141,9 @@ class Thresholds:
             values = [getattr(self, n) for n in names]
             present = [v is not None for v in values]
             if any(present) and not all(present):
-                raise TaskqpError(f"thresholds of the {side} side must all be given or all be None: {dict(zip(names, values))}")
+                raise TaskqpError(
+                    f"thresholds of the {side} side must all be given or all be None: {dict(zip(names, values))}"
+                )
             if not all(present):
                 continue
             if any(not np.isfinite(v) for v in values):
@@ -151,7 +163,11 @@ class Thresholds:
                 )
         if self.lower_activation is None and self.upper_activation is None:
             raise TaskqpError("a set-based task needs at least one bound (lower or upper)")
-        if self.lower_activation is not None and self.upper_activation is not None and not self.lower_activation < self.upper_activation:
+        if (
+            self.lower_activation is not None
+            and self.upper_activation is not None
+            and not self.lower_activation < self.upper_activation
+        ):
             raise TaskqpError(
                 f"the lower side must lie below the upper side: lower activation {self.lower_activation} "
                 f"is not below upper activation {self.upper_activation}"
@@ -169,7 +185,7 @@ class Thresholds:
         upper_physical: float | None = None,
         lower_activation: float | None = None,
         upper_activation: float | None = None,
-    ) -> "Thresholds":
+    ) -> Thresholds:
         """Thresholds from the safety values, with the activation thresholds ``activation_margin``
         inside them and the physical ones ``physical_margin`` outside, unless given explicitly."""
         lo = hi = (None, None, None)
@@ -198,7 +214,13 @@ class Thresholds:
     def classify(self, value: float) -> tuple[Side | None, float]:
         """(:meth:`crossed`, :meth:`depth_past_safety`) in one pass, for the solvers' hot path."""
         upper_a, lower_a = self.upper_activation, self.lower_activation
-        side = Side.UPPER if upper_a is not None and value >= upper_a else Side.LOWER if lower_a is not None and value <= lower_a else None
+        side = (
+            Side.UPPER
+            if upper_a is not None and value >= upper_a
+            else Side.LOWER
+            if lower_a is not None and value <= lower_a
+            else None
+        )
         if side is None:
             return None, 0.0  # inside the activation thresholds, hence inside the safety ones
         return side, self.depth_past_safety(value)
@@ -238,7 +260,9 @@ class SetBasedTask(Task):
     def __init__(self, robot: UVMS, name: str, thresholds: Thresholds, gain: float = 1.0) -> None:
         super().__init__(robot, 1, name)
         if not isinstance(thresholds, Thresholds):
-            raise TaskqpError(f"{name}: thresholds must be a tasks.Thresholds, got {type(thresholds).__name__}")
+            raise TaskqpError(
+                f"{name}: thresholds must be a tasks.Thresholds, got {type(thresholds).__name__}"
+            )
         self.thresholds = thresholds
         self.gain = _gain(gain, 1, name)
 

@@ -41,7 +41,9 @@ class VehicleVelocity(EqualityTask):
     frame (module doc). ``command`` is a 6-vector [m/s, rad/s] or a callable t -> 6-vector;
     change it with :meth:`set_command`. ``reference_rate`` returns it; ``error`` is zero."""
 
-    def __init__(self, robot: UVMS, command=(0.0,) * 6, *, frame: str = "body", name: str | None = None) -> None:
+    def __init__(
+        self, robot: UVMS, command=(0.0,) * 6, *, frame: str = "body", name: str | None = None
+    ) -> None:
         if frame not in COMMAND_FRAMES:
             raise TaskqpError(f"command frame must be one of {', '.join(COMMAND_FRAMES)}, got {frame!r}")
         name = name or f"vehicle_velocity_{frame}"

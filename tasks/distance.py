@@ -21,7 +21,15 @@ from robots import UVMS
 from robots.errors import TaskqpError
 from robots.validation import as_vector
 from tasks.base import SetBasedTask, Thresholds
-from tasks.geometry import INERTIAL, Obstacle, check_reference_frame, plane_normal, relative_position, relative_position_jacobian, unit_direction
+from tasks.geometry import (
+    INERTIAL,
+    Obstacle,
+    check_reference_frame,
+    plane_normal,
+    relative_position,
+    relative_position_jacobian,
+    unit_direction,
+)
 
 #: Default clearance [m] and activation margin [m] of the distance tasks.
 DEFAULT_CLEARANCE = 0.1
@@ -125,23 +133,36 @@ class SelfHit(_Clearance):
         self.frame_a, self.frame_b = frame_a, frame_b
         self.point_a = _optional_point(point_a, "point_a")
         self.point_b = _optional_point(point_b, "point_b")
-        same_offset = np.array_equal(np.zeros(3) if point_a is None else self.point_a, np.zeros(3) if point_b is None else self.point_b)
+        same_offset = np.array_equal(
+            np.zeros(3) if point_a is None else self.point_a, np.zeros(3) if point_b is None else self.point_b
+        )
         if frame_a == frame_b and same_offset:
-            raise TaskqpError(f"self-hit: the two points are the same point of {frame_a!r}; their distance is always 0")
+            raise TaskqpError(
+                f"self-hit: the two points are the same point of {frame_a!r}; their distance is always 0"
+            )
         name = name or f"self_hit_{frame_a}_{frame_b}"
         super().__init__(robot, name, _minimum_thresholds(minimum, activation_margin, physical), gain)
 
     def _difference(self, state) -> np.ndarray:
         robot = self.robot
-        return robot.point_position(state, self.frame_a, self.point_a) - robot.point_position(state, self.frame_b, self.point_b)
+        return robot.point_position(state, self.frame_a, self.point_a) - robot.point_position(
+            state, self.frame_b, self.point_b
+        )
 
     def _difference_jacobian(self, state) -> np.ndarray:
         robot = self.robot
-        return robot.point_jacobian(state, self.frame_a, self.point_a) - robot.point_jacobian(state, self.frame_b, self.point_b)
+        return robot.point_jacobian(state, self.frame_a, self.point_a) - robot.point_jacobian(
+            state, self.frame_b, self.point_b
+        )
 
 
 def self_hits(
-    robot: UVMS, frames=("ee", "joint6"), against=("joint2", "joint3"), *, minimum: float = DEFAULT_CLEARANCE, **options
+    robot: UVMS,
+    frames=("ee", "joint6"),
+    against=("joint2", "joint3"),
+    *,
+    minimum: float = DEFAULT_CLEARANCE,
+    **options,
 ) -> list[SelfHit]:
     """One :class:`SelfHit` per pair (frame, other): Fig. 5.7's end-effector and wrist against the
     2nd and 3rd joints by default (on the Jaco2 the wrist centre is "joint6", the elbow

@@ -81,7 +81,15 @@ class FramePosition(EqualityTask):
     """
 
     def __init__(
-        self, robot: UVMS, target, frame: str = "ee", *, point=None, relative_to: str = INERTIAL, gain=1.0, name: str | None = None
+        self,
+        robot: UVMS,
+        target,
+        frame: str = "ee",
+        *,
+        point=None,
+        relative_to: str = INERTIAL,
+        gain=1.0,
+        name: str | None = None,
     ) -> None:
         self.frame = frame
         self.point = None if point is None else as_vector(point, 3, "point")
@@ -106,7 +114,16 @@ class FrameOrientation(EqualityTask):
     velocity is expressed in F.
     """
 
-    def __init__(self, robot: UVMS, target, frame: str = "ee", *, relative_to: str = INERTIAL, gain=1.0, name: str | None = None) -> None:
+    def __init__(
+        self,
+        robot: UVMS,
+        target,
+        frame: str = "ee",
+        *,
+        relative_to: str = INERTIAL,
+        gain=1.0,
+        name: str | None = None,
+    ) -> None:
         self.frame = frame
         default_name = _frame_name(robot, frame, relative_to, "orientation")
         self.relative_to = check_reference_frame(robot, relative_to, name or default_name)
@@ -123,7 +140,12 @@ class FrameOrientation(EqualityTask):
 
     def error(self, state, t: float = 0.0) -> np.ndarray:
         desired, _ = self.reference(t)
-        return quaternion_error_unchecked(desired, rotation_to_quaternion_unchecked(relative_rotation(self.robot, state, self.frame, self.relative_to)))
+        return quaternion_error_unchecked(
+            desired,
+            rotation_to_quaternion_unchecked(
+                relative_rotation(self.robot, state, self.frame, self.relative_to)
+            ),
+        )
 
     def jacobian(self, state) -> np.ndarray:
         return relative_rotation_jacobian(self.robot, state, self.frame, self.relative_to)
@@ -137,7 +159,16 @@ class FramePose(EqualityTask):
     :class:`FramePosition` and :class:`FrameOrientation`.
     """
 
-    def __init__(self, robot: UVMS, target, frame: str = "ee", *, relative_to: str = INERTIAL, gain=1.0, name: str | None = None) -> None:
+    def __init__(
+        self,
+        robot: UVMS,
+        target,
+        frame: str = "ee",
+        *,
+        relative_to: str = INERTIAL,
+        gain=1.0,
+        name: str | None = None,
+    ) -> None:
         self.frame = frame
         default_name = _frame_name(robot, frame, relative_to, "pose")
         self.relative_to = check_reference_frame(robot, relative_to, name or default_name)
@@ -146,7 +177,9 @@ class FramePose(EqualityTask):
     def set_target(self, target) -> None:
         if not callable(target) and isinstance(target, (tuple, list)) and len(target) == 2:
             position, orientation = target
-            target = np.concatenate((as_vector(position, 3, f"{self.name} target position"), _as_quaternion(orientation)))
+            target = np.concatenate(
+                (as_vector(position, 3, f"{self.name} target position"), _as_quaternion(orientation))
+            )
         super().set_target(target)
 
     def _normalise_target(self, target) -> np.ndarray:
@@ -169,7 +202,9 @@ class FramePose(EqualityTask):
     def error(self, state, t: float = 0.0) -> np.ndarray:
         desired, _ = self.reference(t)
         p, R = self._pose(state)
-        return np.concatenate((desired[:3] - p, quaternion_error_unchecked(desired[3:], rotation_to_quaternion_unchecked(R))))
+        return np.concatenate(
+            (desired[:3] - p, quaternion_error_unchecked(desired[3:], rotation_to_quaternion_unchecked(R)))
+        )
 
     def jacobian(self, state) -> np.ndarray:
         if self.relative_to is None:
@@ -181,21 +216,27 @@ class FramePose(EqualityTask):
 class EndEffectorPosition(FramePosition):
     """End-effector position, m = 3 (the `ee` frame), inertial or relative to a robot frame (e.g. ``"vehicle"``)."""
 
-    def __init__(self, robot: UVMS, target, *, relative_to: str = INERTIAL, gain=1.0, name: str | None = None) -> None:
+    def __init__(
+        self, robot: UVMS, target, *, relative_to: str = INERTIAL, gain=1.0, name: str | None = None
+    ) -> None:
         super().__init__(robot, target, "ee", relative_to=relative_to, gain=gain, name=name)
 
 
 class EndEffectorOrientation(FrameOrientation):
     """End-effector orientation, m = 3, quaternion error; inertial or relative to a robot frame."""
 
-    def __init__(self, robot: UVMS, target, *, relative_to: str = INERTIAL, gain=1.0, name: str | None = None) -> None:
+    def __init__(
+        self, robot: UVMS, target, *, relative_to: str = INERTIAL, gain=1.0, name: str | None = None
+    ) -> None:
         super().__init__(robot, target, "ee", relative_to=relative_to, gain=gain, name=name)
 
 
 class EndEffectorPose(FramePose):
     """End-effector pose, m = 6; inertial or relative to a robot frame."""
 
-    def __init__(self, robot: UVMS, target, *, relative_to: str = INERTIAL, gain=1.0, name: str | None = None) -> None:
+    def __init__(
+        self, robot: UVMS, target, *, relative_to: str = INERTIAL, gain=1.0, name: str | None = None
+    ) -> None:
         super().__init__(robot, target, "ee", relative_to=relative_to, gain=gain, name=name)
 
 

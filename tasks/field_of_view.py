@@ -77,7 +77,9 @@ class _FieldOfViewAngle:
         sight = self._target() - p_camera
         distance = float(np.linalg.norm(sight))
         if distance < MINIMUM_SIGHT_DISTANCE:
-            raise TaskqpError(f"{self.name}: the target is at the camera point {p_camera}: the viewing angle is undefined")
+            raise TaskqpError(
+                f"{self.name}: the target is at the camera point {p_camera}: the viewing angle is undefined"
+            )
         cross = np.cross(a, sight)
         return a, sight, distance, cross, R
 
@@ -111,7 +113,16 @@ class FieldOfView(_FieldOfViewAngle, EqualityTask):
     """
 
     def __init__(
-        self, robot: UVMS, target, *, frame: str | None = None, axis=None, camera_point=None, angle=0.0, gain=1.0, name: str | None = None
+        self,
+        robot: UVMS,
+        target,
+        *,
+        frame: str | None = None,
+        axis=None,
+        camera_point=None,
+        angle=0.0,
+        gain=1.0,
+        name: str | None = None,
     ) -> None:
         self.name = name or "field_of_view"
         self._init_camera(robot, target, frame, axis, camera_point)
@@ -145,5 +156,7 @@ class FieldOfViewCone(_FieldOfViewAngle, SetBasedTask):
         if half_angle >= np.pi:
             raise TaskqpError(f"{self.name}: half_angle must be in (0, pi) rad, got {half_angle}")
         self._init_camera(robot, target, frame, axis, camera_point)
-        thresholds = Thresholds.from_safety(upper=half_angle, activation_margin=activation_margin, physical_margin=physical_margin)
+        thresholds = Thresholds.from_safety(
+            upper=half_angle, activation_margin=activation_margin, physical_margin=physical_margin
+        )
         super().__init__(robot, self.name, thresholds, gain)

@@ -9,7 +9,7 @@ every control step; ``value`` and ``jacobian`` called between two moves see the 
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
@@ -94,7 +94,9 @@ def plane_normal(p1, p2, p3, name: str = "plane") -> tuple[np.ndarray, np.ndarra
     norm = float(np.linalg.norm(normal))
     scale = max(np.linalg.norm(p2 - p1) * np.linalg.norm(p3 - p1), 1e-300)
     if norm <= 1e-9 * scale:
-        raise TaskqpError(f"{name}: the three points are collinear (or coincide), they do not define a plane: {p1}, {p2}, {p3}")
+        raise TaskqpError(
+            f"{name}: the three points are collinear (or coincide), they do not define a plane: {p1}, {p2}, {p3}"
+        )
     return normal / norm, p1
 
 
@@ -103,7 +105,9 @@ def check_reference_frame(robot: UVMS, relative_to: str, name: str) -> str | Non
     if relative_to == INERTIAL:
         return None
     if relative_to == "vehicle" and not robot.floating:
-        raise TaskqpError(f"{name}: a fixed-base robot has no vehicle frame; use relative_to='inertial' or 'base'")
+        raise TaskqpError(
+            f"{name}: a fixed-base robot has no vehicle frame; use relative_to='inertial' or 'base'"
+        )
     robot.frame_id(relative_to)
     return relative_to
 

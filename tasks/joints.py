@@ -85,6 +85,14 @@ def joint_limits(
         lower = lo + margin if np.isfinite(lo) else None
         upper = hi - margin if np.isfinite(hi) else None
         tasks.append(
-            JointLimit(robot, i, lower, upper, activation_margin=activation_margin, physical_margin=physical, gain=gain)
+            JointLimit(
+                robot,
+                i,
+                lower,
+                upper,
+                activation_margin=activation_margin,
+                physical_margin=physical,
+                gain=gain,
+            )
         )
     return tasks

@@ -69,7 +69,9 @@ class ManipulabilityGradient(_ManipulabilityValue, EqualityTask):
     """Maximise w (Eq. 4.34) by its gradient, m = 1: value w, J = [0, dw/dq], reference
     K ||dw/dq||^2 so the pseudo-inverse step is K dw/dq (module doc). ``gain`` is K."""
 
-    def __init__(self, robot: UVMS, *, frame: str = "ee", gain: float = 1.0, name: str = "manipulability_gradient") -> None:
+    def __init__(
+        self, robot: UVMS, *, frame: str = "ee", gain: float = 1.0, name: str = "manipulability_gradient"
+    ) -> None:
         robot.frame_id(frame)
         self.frame = frame
         super().__init__(robot, 1, name, 0.0, gain)

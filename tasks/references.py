@@ -7,7 +7,8 @@ the inertial frame.
 
 from __future__ import annotations
 
-from typing import Callable, Protocol
+from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 
@@ -35,7 +36,9 @@ class Constant:
         return f"Constant({self.value.tolist()})"
 
 
-def as_reference(target, value_dim: int, rate_dim: int, name: str, normalise: Callable | None = None) -> Reference:
+def as_reference(
+    target, value_dim: int, rate_dim: int, name: str, normalise: Callable | None = None
+) -> Reference:
     """A constant vector becomes :class:`Constant`; a callable is checked once at t = 0."""
     if callable(target):
         value, rate = target(0.0)
@@ -43,6 +46,8 @@ def as_reference(target, value_dim: int, rate_dim: int, name: str, normalise: Ca
         as_vector(rate, rate_dim, f"{name} reference rate at t=0")
         return target
     if target is None:
-        raise TaskqpError(f"{name} needs a target: a vector of length {value_dim} or a callable t -> (value, rate)")
+        raise TaskqpError(
+            f"{name} needs a target: a vector of length {value_dim} or a callable t -> (value, rate)"
+        )
     value = normalise(target) if normalise is not None else as_vector(target, value_dim, f"{name} target")
     return Constant(value, rate_dim)

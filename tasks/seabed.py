@@ -67,7 +67,9 @@ class HeightMap(Seabed):
         self.y = _grid_axis(y, "y")
         depths = np.asarray(depths, dtype=float)
         if depths.shape != (self.x.size, self.y.size):
-            raise TaskqpError(f"height map depths must have shape (len(x), len(y)) = {(self.x.size, self.y.size)}, got {depths.shape}")
+            raise TaskqpError(
+                f"height map depths must have shape (len(x), len(y)) = {(self.x.size, self.y.size)}, got {depths.shape}"
+            )
         if not np.all(np.isfinite(depths)):
             raise TaskqpError("height map depths must be finite (no NaN or inf)")
         if outside not in _OUTSIDE:
@@ -96,17 +98,27 @@ class HeightMap(Seabed):
     def depth(self, x: float, y: float) -> float:
         i, j, tx, ty, _, _ = self._cell(x, y)
         d = self.depths
-        return float((1 - tx) * (1 - ty) * d[i, j] + tx * (1 - ty) * d[i + 1, j] + (1 - tx) * ty * d[i, j + 1] + tx * ty * d[i + 1, j + 1])
+        return float(
+            (1 - tx) * (1 - ty) * d[i, j]
+            + tx * (1 - ty) * d[i + 1, j]
+            + (1 - tx) * ty * d[i, j + 1]
+            + tx * ty * d[i + 1, j + 1]
+        )
 
     def gradient(self, x: float, y: float) -> np.ndarray:
         i, j, tx, ty, clamped_x, clamped_y = self._cell(x, y)
         d = self.depths
-        ddx = ((1 - ty) * (d[i + 1, j] - d[i, j]) + ty * (d[i + 1, j + 1] - d[i, j + 1])) / (self.x[i + 1] - self.x[i])
-        ddy = ((1 - tx) * (d[i, j + 1] - d[i, j]) + tx * (d[i + 1, j + 1] - d[i + 1, j])) / (self.y[j + 1] - self.y[j])
+        ddx = ((1 - ty) * (d[i + 1, j] - d[i, j]) + ty * (d[i + 1, j + 1] - d[i, j + 1])) / (
+            self.x[i + 1] - self.x[i]
+        )
+        ddy = ((1 - tx) * (d[i, j + 1] - d[i, j]) + tx * (d[i + 1, j + 1] - d[i + 1, j])) / (
+            self.y[j + 1] - self.y[j]
+        )
         return np.array([0.0 if clamped_x else ddx, 0.0 if clamped_y else ddy])
 
     def __repr__(self) -> str:
-        return f"HeightMap({self.x.size}x{self.y.size}, x in [{self.x[0]:g}, {self.x[-1]:g}], y in [{self.y[0]:g}, {self.y[-1]:g}])"
+        x, y = self.x, self.y
+        return f"HeightMap({x.size}x{y.size}, x in [{x[0]:g}, {x[-1]:g}], y in [{y[0]:g}, {y[-1]:g}])"
 
 
 def _grid_axis(values, name: str) -> np.ndarray:
@@ -125,7 +137,9 @@ class _AltitudeValue:
 
     def _init_altitude(self, robot: UVMS, seabed: Seabed, frame: str, point) -> None:
         if not isinstance(seabed, Seabed):
-            raise TaskqpError(f"seabed must be a tasks.Seabed (FlatSeabed, HeightMap), got {type(seabed).__name__}")
+            raise TaskqpError(
+                f"seabed must be a tasks.Seabed (FlatSeabed, HeightMap), got {type(seabed).__name__}"
+            )
         robot.frame_id(frame)
         self.seabed = seabed
         self.frame = frame
@@ -152,7 +166,17 @@ class Altitude(_AltitudeValue, EqualityTask):
     offset on it (e.g. the vehicle's bottom). ``target`` is the desired altitude.
     """
 
-    def __init__(self, robot: UVMS, seabed: Seabed, target, *, frame: str | None = None, point=None, gain=1.0, name: str | None = None) -> None:
+    def __init__(
+        self,
+        robot: UVMS,
+        seabed: Seabed,
+        target,
+        *,
+        frame: str | None = None,
+        point=None,
+        gain=1.0,
+        name: str | None = None,
+    ) -> None:
         frame = _default_frame(robot, frame)
         self._init_altitude(robot, seabed, frame, point)
         super().__init__(robot, 1, name or f"{frame}_altitude", target, gain)
@@ -180,5 +204,7 @@ class MinimumAltitude(_AltitudeValue, SetBasedTask):
     ) -> None:
         frame = _default_frame(robot, frame)
         self._init_altitude(robot, seabed, frame, point)
-        thresholds = Thresholds.from_safety(lower=minimum, activation_margin=activation_margin, lower_physical=physical)
+        thresholds = Thresholds.from_safety(
+            lower=minimum, activation_margin=activation_margin, lower_physical=physical
+        )
         super().__init__(robot, name or f"{frame}_minimum_altitude", thresholds, gain)

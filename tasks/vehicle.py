@@ -26,7 +26,9 @@ _ANGLES = {"roll": 0, "pitch": 1, "yaw": 2}
 def require_floating(robot: UVMS, name: str) -> None:
     """Raise unless ``robot`` has a vehicle (vehicle tasks make no sense on a fixed base)."""
     if not isinstance(robot, UVMS):
-        raise TaskqpError(f"a task's first argument must be the robot (robots.UVMS), got {type(robot).__name__}")
+        raise TaskqpError(
+            f"a task's first argument must be the robot (robots.UVMS), got {type(robot).__name__}"
+        )
     if not robot.floating:
         raise TaskqpError(f"{name}: a fixed-base robot has no vehicle; this task needs a floating UVMS")
 
@@ -154,7 +156,9 @@ class VehicleAngleLimit(_EulerAngles, SetBasedTask):
             raise TaskqpError(f"angle must be one of {', '.join(_ANGLES)}, got {angle!r}")
         name = name or f"vehicle_{angle}_limit"
         require_floating(robot, name)
-        thresholds = Thresholds.from_safety(lower, upper, activation_margin=activation_margin, physical_margin=physical_margin)
+        thresholds = Thresholds.from_safety(
+            lower, upper, activation_margin=activation_margin, physical_margin=physical_margin
+        )
         super().__init__(robot, name, thresholds, gain)
         self.angle = angle
         self._rows = [_ANGLES[angle]]

@@ -14,10 +14,11 @@ def jaco2() -> robots.UVMS:
 @pytest.fixture(scope="session")
 def uvms() -> robots.UVMS:
     """The 13-DOF UVMS: BlueROV2-Heavy-sized body carrying the Jaco2 under its hull."""
-    return robots.UVMS(robots.arms.jaco2_7dof_spherical(), mount=robots.mount_from([0.2, 0.0, 0.15], [np.pi, 0.0, 0.0]))
+    return robots.UVMS(
+        robots.arms.jaco2_7dof_spherical(), mount=robots.mount_from([0.2, 0.0, 0.15], [np.pi, 0.0, 0.0])
+    )
 
 
 @pytest.fixture(params=["fixed", "floating"], scope="session")
 def robot(request, jaco2, uvms) -> robots.UVMS:
     return jaco2 if request.param == "fixed" else uvms
-

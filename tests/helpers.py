@@ -24,7 +24,9 @@ def rotation_log(R: np.ndarray) -> np.ndarray:
     return angle / (2.0 * np.sin(angle)) * axis
 
 
-def numerical_frame_jacobian(robot: robots.UVMS, state, frame: str = "ee", point=None, h: float = FD_STEP) -> np.ndarray:
+def numerical_frame_jacobian(
+    robot: robots.UVMS, state, frame: str = "ee", point=None, h: float = FD_STEP
+) -> np.ndarray:
     """Central differences stepping on the manifold with robot.integrate (pin.integrate)."""
     columns = []
     for k in range(robot.nv):
@@ -33,5 +35,7 @@ def numerical_frame_jacobian(robot: robots.UVMS, state, frame: str = "ee", point
         plus, minus = robot.integrate(state, e, h), robot.integrate(state, e, -h)
         p_plus, R_plus = robot.frame_pose(plus, frame, point)
         p_minus, R_minus = robot.frame_pose(minus, frame, point)
-        columns.append(np.concatenate(((p_plus - p_minus) / (2 * h), rotation_log(R_plus @ R_minus.T) / (2 * h))))
+        columns.append(
+            np.concatenate(((p_plus - p_minus) / (2 * h), rotation_log(R_plus @ R_minus.T) / (2 * h)))
+        )
     return np.array(columns).T

@@ -7,7 +7,11 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 #: What each package may not import.
-FORBIDDEN = {"robots": {"tasks", "taskqp", "experiments"}, "tasks": {"taskqp", "experiments"}, "taskqp": {"experiments"}}
+FORBIDDEN = {
+    "robots": {"tasks", "taskqp", "experiments"},
+    "tasks": {"taskqp", "experiments"},
+    "taskqp": {"experiments"},
+}
 
 
 def _imported_packages(path: Path) -> set[str]:

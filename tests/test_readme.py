@@ -13,4 +13,4 @@ def test_readme_python_blocks_run(tmp_path, monkeypatch):
     assert blocks, "README.md has no python blocks"
     namespace: dict = {}
     for block in blocks:
-        exec(compile(block, str(README), "exec"), namespace)  # noqa: S102 - our own documentation
+        exec(compile(block, str(README), "exec"), namespace)

@@ -27,7 +27,9 @@ def _loops() -> dict[str, ClosedLoop]:
     law = adaptive_law(v)
     return {
         "adaptive 3.18 + 8 static thrusters": ClosedLoop(v, law, robots.IdealThrusters(layout, 30.4)),
-        "adaptive 3.18 + 8 Yoerger thrusters": ClosedLoop(v, law, robots.ThrusterDynamics(layout, robots.t200())),
+        "adaptive 3.18 + 8 Yoerger thrusters": ClosedLoop(
+            v, law, robots.ThrusterDynamics(layout, robots.t200())
+        ),
     }
 
 
@@ -68,11 +70,18 @@ def run(repeat: int) -> list[dict]:
             "batch": summarize(timings["batch"])["median_us"] / BATCH,
             "vm": summarize(timings["vm"])["median_us"] / BATCH,
         }
-        for path, name in (("numpy", "numpy, 1 step/call"), ("single", "compiled C, 1 step/call"), ("batch", f"compiled C, {BATCH} steps/call"), ("vm", f"CasADi VM, {BATCH} steps/call")):
+        for path, name in (
+            ("numpy", "numpy, 1 step/call"),
+            ("single", "compiled C, 1 step/call"),
+            ("batch", f"compiled C, {BATCH} steps/call"),
+            ("vm", f"CasADi VM, {BATCH} steps/call"),
+        ):
             rows.append(
                 {
                     "loop": label,
-                    "path": name if path != "batch" or batch.backend == "compiled" else name + " (no compiler: VM)",
+                    "path": name
+                    if path != "batch" or batch.backend == "compiled"
+                    else name + " (no compiler: VM)",
                     "us_per_step": per_step[path],
                     "steps_per_s": 1e6 / per_step[path],
                     "x_numpy": per_step["numpy"] / per_step[path],
@@ -82,4 +91,8 @@ def run(repeat: int) -> list[dict]:
     return rows
 
 
-BENCHMARK = Benchmark(name="dynamics", description="closed-loop simulated steps/s: numpy vs compiled CasADi (1 and 1000 steps per call) vs VM", run=run)
+BENCHMARK = Benchmark(
+    name="dynamics",
+    description="closed-loop simulated steps/s: numpy vs compiled CasADi (1 and 1000 steps per call) vs VM",
+    run=run,
+)

@@ -54,4 +54,8 @@ def run(repeat: int) -> list[dict]:
     return rows
 
 
-BENCHMARK = Benchmark(name="hqp", description="HQP step time on every backend beside STPIK's, bench problems (a) and (b)", run=run)
+BENCHMARK = Benchmark(
+    name="hqp",
+    description="HQP step time on every backend beside STPIK's, bench problems (a) and (b)",
+    run=run,
+)

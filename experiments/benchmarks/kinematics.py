@@ -14,7 +14,10 @@ from taskqp.tools.timing import summarize, time_calls
 
 def run(repeat: int) -> list[dict]:
     rows = []
-    for label, robot in (("UVMS 13-DOF", default_uvms()), ("Jaco2 fixed 7-DOF", robots.UVMS.fixed_base(robots.arms.jaco2_7dof_spherical()))):
+    for label, robot in (
+        ("UVMS 13-DOF", default_uvms()),
+        ("Jaco2 fixed 7-DOF", robots.UVMS.fixed_base(robots.arms.jaco2_7dof_spherical())),
+    ):
         rng = np.random.default_rng(0)
         states = [robot.random_state(rng) for _ in range(64)]
         configurations = [s.configuration for s in states]
@@ -49,4 +52,8 @@ def run(repeat: int) -> list[dict]:
     return rows
 
 
-BENCHMARK = Benchmark(name="kinematics", description="end-effector pose + Jacobian: public API vs Pinocchio's own calls", run=run)
+BENCHMARK = Benchmark(
+    name="kinematics",
+    description="end-effector pose + Jacobian: public API vs Pinocchio's own calls",
+    run=run,
+)

@@ -21,11 +21,15 @@ def run(repeat: int) -> list[dict]:
     q0, goal, scene = jaco2_scene(robot)
     rows = []
     for ik_dt in (0.1, 0.05):
-        planner = GlobalPlanner(robot, TaskSuite(), PlannerConfig(ik_check=replace(IKCheckConfig(), dt=ik_dt)))
+        planner = GlobalPlanner(
+            robot, TaskSuite(), PlannerConfig(ik_check=replace(IKCheckConfig(), dt=ik_dt))
+        )
         results = [planner.plan(q0, goal, scene, seed=seed) for seed in range(1, min(repeat, MAX_PLANS) + 1)]
         row = {"ik_check_dt_s": ik_dt, "plans": len(results), "ok": sum(r.ok for r in results)}
         for stage in STAGES:
-            row[stage.replace("_s", "_ms")] = float(np.median([r.stage_times.get(stage, 0.0) for r in results]) * 1e3)
+            row[stage.replace("_s", "_ms")] = float(
+                np.median([r.stage_times.get(stage, 0.0) for r in results]) * 1e3
+            )
         row["total_median_ms"] = float(np.median([r.planning_time_s for r in results]) * 1e3)
         row["total_p90_ms"] = float(np.percentile([r.planning_time_s for r in results], 90) * 1e3)
         row["target_ms"] = "< 50"
@@ -33,4 +37,11 @@ def run(repeat: int) -> list[dict]:
     return rows
 
 
-BENCHMARK = Benchmark(name="planner", description="global planner stages (RRT-Connect, shortcut, B-spline, time law, IK-check) on the planner-jaco2 scene", run=run)
+BENCHMARK = Benchmark(
+    name="planner",
+    description=(
+        "global planner stages (RRT-Connect, shortcut, B-spline, time law, IK-check) on the "
+        "planner-jaco2 scene"
+    ),
+    run=run,
+)

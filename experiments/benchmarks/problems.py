@@ -65,7 +65,14 @@ def seven_joint_limits(robot: robots.UVMS) -> list[tasks.JointLimit]:
         lo = lo if np.isfinite(lo) else -CONTINUOUS_JOINT_LIMIT
         hi = hi if np.isfinite(hi) else CONTINUOUS_JOINT_LIMIT
         limits.append(
-            tasks.JointLimit(robot, j, lo + SAFETY_MARGIN, hi - SAFETY_MARGIN, activation_margin=ACTIVATION_MARGIN, physical_margin=SAFETY_MARGIN)
+            tasks.JointLimit(
+                robot,
+                j,
+                lo + SAFETY_MARGIN,
+                hi - SAFETY_MARGIN,
+                activation_margin=ACTIVATION_MARGIN,
+                physical_margin=SAFETY_MARGIN,
+            )
         )
     return limits
 
@@ -92,7 +99,10 @@ def stpik_problems() -> list[BenchProblem]:
     from experiments.benchmarks.stpik import problem_a, problem_b
 
     problems = []
-    for name, (hierarchy, states) in (("(a) Jaco2 7 limits + EE pose", problem_a()), ("(b) UVMS 7 limits + EE pose + attitude", problem_b())):
+    for name, (hierarchy, states) in (
+        ("(a) Jaco2 7 limits + EE pose", problem_a()),
+        ("(b) UVMS 7 limits + EE pose + attitude", problem_b()),
+    ):
         problems.append(BenchProblem(name, hierarchy.robot, hierarchy, tuple(states)))
     return problems
 
@@ -107,9 +117,17 @@ def jaco2_problem(steps: int = STEPS) -> BenchProblem:
 
 def uvms_problem(steps: int = STEPS) -> BenchProblem:
     """(b') 13-DOF UVMS: 7 joint limits (joint 4's at work), end-effector pose, vehicle attitude."""
-    robot = robots.UVMS(robots.arms.jaco2_7dof_spherical(), mount=robots.mount_from([0.2, 0.0, 0.15], [np.pi, 0.0, 0.0]))
+    robot = robots.UVMS(
+        robots.arms.jaco2_7dof_spherical(), mount=robots.mount_from([0.2, 0.0, 0.15], [np.pi, 0.0, 0.0])
+    )
     start = robot.state(position=[0.0, 0.0, 5.0], rpy=[0.1, -0.05, 0.3], q=START_Q)
-    hierarchy = Hierarchy([seven_joint_limits(robot), tasks.EndEffectorPose(robot, _target(robot, start)), tasks.VehicleAttitude(robot)])
+    hierarchy = Hierarchy(
+        [
+            seven_joint_limits(robot),
+            tasks.EndEffectorPose(robot, _target(robot, start)),
+            tasks.VehicleAttitude(robot),
+        ]
+    )
     return BenchProblem("(b') UVMS, joint 4 at its limit", robot, hierarchy, _run(hierarchy, start, steps))
 
 
@@ -118,4 +136,11 @@ def bench_problems(steps: int = STEPS) -> list[BenchProblem]:
     return stpik_problems() + [jaco2_problem(steps), uvms_problem(steps)]
 
 
-__all__ = ["BenchProblem", "bench_problems", "jaco2_problem", "seven_joint_limits", "stpik_problems", "uvms_problem"]
+__all__ = [
+    "BenchProblem",
+    "bench_problems",
+    "jaco2_problem",
+    "seven_joint_limits",
+    "stpik_problems",
+    "uvms_problem",
+]

@@ -45,13 +45,21 @@ def _wide_limits(robot: robots.UVMS) -> list[tasks.JointLimit]:
 def problem_a() -> tuple[Hierarchy, list]:
     robot = robots.UVMS.fixed_base(robots.arms.jaco2_7dof_spherical())
     p, R = robot.frame_pose(robot.state(q=START_Q))
-    return Hierarchy([_wide_limits(robot), tasks.EndEffectorPose(robot, (p + [0.05, 0.0, 0.0], R))]), _states(robot, 64)
+    return Hierarchy([_wide_limits(robot), tasks.EndEffectorPose(robot, (p + [0.05, 0.0, 0.0], R))]), _states(
+        robot, 64
+    )
 
 
 def problem_b() -> tuple[Hierarchy, list]:
     robot = default_uvms()
     p, R = robot.frame_pose(robot.state(q=START_Q))
-    hierarchy = Hierarchy([_wide_limits(robot), tasks.EndEffectorPose(robot, (p + [0.05, 0.0, 0.0], R)), tasks.VehicleAttitude(robot)])
+    hierarchy = Hierarchy(
+        [
+            _wide_limits(robot),
+            tasks.EndEffectorPose(robot, (p + [0.05, 0.0, 0.0], R)),
+            tasks.VehicleAttitude(robot),
+        ]
+    )
     return hierarchy, _states(robot, 64)
 
 
@@ -70,7 +78,9 @@ def problem_c(j: int):
         frame = frames[k]
         point = robot.frame_pose(state, frame)[0]
         clearance = 0.09 if k % 2 == 0 else 0.12
-        obstacle = tasks.Obstacle(point + np.array([0.0, 0.0, clearance + 0.05]), 0.05, name=f"obstacle_{frame}")
+        obstacle = tasks.Obstacle(
+            point + np.array([0.0, 0.0, clearance + 0.05]), 0.05, name=f"obstacle_{frame}"
+        )
         levels.append(tasks.ObstacleDistance(robot, obstacle, frame, minimum=0.1, activation_margin=0.05))
     levels.append(tasks.EndEffectorPose(robot, (p + [0.05, 0.05, 0.0], R)))
     return Hierarchy(levels), state
@@ -78,7 +88,10 @@ def problem_c(j: int):
 
 def run(repeat: int) -> list[dict]:
     rows = []
-    for label, (hierarchy, states) in (("(a) Jaco2 7 limits + EE pose", problem_a()), ("(b) UVMS 7 limits + EE pose + attitude", problem_b())):
+    for label, (hierarchy, states) in (
+        ("(a) Jaco2 7 limits + EE pose", problem_a()),
+        ("(b) UVMS 7 limits + EE pose + attitude", problem_b()),
+    ):
         stpik, hqp = STPIK(hierarchy), HQP(hierarchy, backend="proxqp")
 
         def cycling(solver):
@@ -98,7 +111,9 @@ def run(repeat: int) -> list[dict]:
         fast, exhaustive = STPIK(hierarchy, search="fast"), STPIK(hierarchy, search="exhaustive")
         reps = max(min(repeat, EXHAUSTIVE_REPEAT_CAP.get(j, repeat)), 3)
         alone = time_calls({"fast": lambda: fast.solve(state)}, repeat=repeat)["fast"]
-        paired = time_calls({"fast": lambda: fast.solve(state), "exhaustive": lambda: exhaustive.solve(state)}, repeat=reps)
+        paired = time_calls(
+            {"fast": lambda: fast.solve(state), "exhaustive": lambda: exhaustive.solve(state)}, repeat=reps
+        )
         f, e = fast.solve(state), exhaustive.solve(state)
         rows.append(
             {
@@ -106,7 +121,8 @@ def run(repeat: int) -> list[dict]:
                 "j_active": len(f.active),
                 "fast_median_us": summarize(alone)["median_us"],
                 "exhaustive_median_us": summarize(paired["exhaustive"])["median_us"],
-                "speedup": summarize(paired["exhaustive"])["median_us"] / summarize(paired["fast"])["median_us"],
+                "speedup": summarize(paired["exhaustive"])["median_us"]
+                / summarize(paired["fast"])["median_us"],
                 "leaves_fast": f.branches_evaluated,
                 "leaves_exhaustive": e.branches_evaluated,
                 "same_branch": f.branch == e.branch,
@@ -116,4 +132,8 @@ def run(repeat: int) -> list[dict]:
     return rows
 
 
-BENCHMARK = Benchmark(name="stpik", description="STPIK step time: (a) Jaco2, (b) 13-DOF UVMS, (c) j active set-based tasks, fast vs exhaustive", run=run)
+BENCHMARK = Benchmark(
+    name="stpik",
+    description="STPIK step time: (a) Jaco2, (b) 13-DOF UVMS, (c) j active set-based tasks, fast vs exhaustive",
+    run=run,
+)

@@ -17,8 +17,18 @@ from __future__ import annotations
 import numpy as np
 
 import robots
+from experiments.dynamic.vehicle_runs import (
+    BACKEND_OPTION,
+    THESIS_CURRENT,
+    TIME_SCALE_OPTION,
+    better,
+    error_metrics,
+    parameter_dict,
+    plot_error_norms,
+    plot_parameters,
+    plot_path,
+)
 from experiments.plotting import new_figure, save
-from experiments.dynamic.vehicle_runs import BACKEND_OPTION, THESIS_CURRENT, TIME_SCALE_OPTION, better, error_metrics, parameter_dict, plot_error_norms, plot_parameters, plot_path
 from taskqp.control import ClosedLoop
 from taskqp.control.references import Segment, pose_references
 from taskqp.control.tuning import adaptive_law, equivalent_pid
@@ -30,8 +40,20 @@ LEARNING_S = 60.0
 ZERO = 1e-6
 CASES = {
     "1_station_keeping": [Segment(30.0)],
-    "2_pitch": [Segment(5.0), Segment(10.0, rpy=(0.0, np.pi / 12, 0.0)), Segment(10.0), Segment(10.0, rpy=(0.0, 0.0, 0.0)), Segment(10.0)],
-    "3_yaw": [Segment(5.0), Segment(15.0, rpy=(0.0, 0.0, np.pi / 2)), Segment(10.0), Segment(15.0, rpy=(0.0, 0.0, 0.0)), Segment(10.0)],
+    "2_pitch": [
+        Segment(5.0),
+        Segment(10.0, rpy=(0.0, np.pi / 12, 0.0)),
+        Segment(10.0),
+        Segment(10.0, rpy=(0.0, 0.0, 0.0)),
+        Segment(10.0),
+    ],
+    "3_yaw": [
+        Segment(5.0),
+        Segment(15.0, rpy=(0.0, 0.0, np.pi / 2)),
+        Segment(10.0),
+        Segment(15.0, rpy=(0.0, 0.0, 0.0)),
+        Segment(10.0),
+    ],
     "4_path": [
         Segment(5.0),
         Segment(20.0, position=(4.0, 0.0, 0.0)),
@@ -58,32 +80,56 @@ def run(ctx: RunContext) -> dict:
     thrusters = robots.IdealThrusters(robots.bluerov2_heavy_layout(), robots.t200().max_thrust)
     law = adaptive_law(vehicle, bandwidth=1.0)
     pid = equivalent_pid(law)
-    loops = {"adaptive": ClosedLoop(vehicle, law, thrusters, DT), "PID": ClosedLoop(vehicle, pid, thrusters, DT)}
+    loops = {
+        "adaptive": ClosedLoop(vehicle, law, thrusters, DT),
+        "PID": ClosedLoop(vehicle, pid, thrusters, DT),
+    }
     names = law.parameter_names
     total = 2 + len(CASES)
     ctx.progress(0, total, "adaptive-auv")
 
     learning_refs = pose_references([Segment(LEARNING_S * scale)], DT)
-    learned = {label: loop.simulate(loop.initial_state(), learning_refs, current, backend=backend) for label, loop in loops.items()}
+    learned = {
+        label: loop.simulate(loop.initial_state(), learning_refs, current, backend=backend)
+        for label, loop in loops.items()
+    }
     theta = learned["adaptive"].law_state[-1]
     integral = learned["PID"].law_state[-1]
     ctx.progress(1, total, "adaptive-auv")
     fig, axes = new_figure(1, 1, size=(8, 4))
-    plot_parameters(axes[0, 0], learned["adaptive"], names, [3, 4, 5], "Learning phase: force parameters F (inertial) [N] (Fig. 3.6)")
+    plot_parameters(
+        axes[0, 0],
+        learned["adaptive"],
+        names,
+        [3, 4, 5],
+        "Learning phase: force parameters F (inertial) [N] (Fig. 3.6)",
+    )
     save(fig, ctx.out_dir / "learning.png")
 
     summary_cases = {}
     for k, (case, segments) in enumerate(CASES.items()):
         refs = pose_references(_scaled(segments, scale), DT)
         runs = {
-            "adaptive": loops["adaptive"].simulate(loops["adaptive"].initial_state(law_state=theta), refs, current, backend=backend),
+            "adaptive": loops["adaptive"].simulate(
+                loops["adaptive"].initial_state(law_state=theta), refs, current, backend=backend
+            ),
             "PID": loops["PID"].simulate(loops["PID"].initial_state(), refs, current, backend=backend),
-            "PID warm": loops["PID"].simulate(loops["PID"].initial_state(law_state=integral), refs, current, backend=backend),
+            "PID warm": loops["PID"].simulate(
+                loops["PID"].initial_state(law_state=integral), refs, current, backend=backend
+            ),
         }
         metrics = {label: error_metrics(traj) for label, traj in runs.items()}
         statements = [
-            better(f"{what} RMS ({rival})", {"adaptive": metrics["adaptive"][key], rival: metrics[rival][key]}, unit, floor=ZERO)
-            for what, key, unit in (("position", "position_rms_m", " m"), ("orientation", "orientation_rms", ""))
+            better(
+                f"{what} RMS ({rival})",
+                {"adaptive": metrics["adaptive"][key], rival: metrics[rival][key]},
+                unit,
+                floor=ZERO,
+            )
+            for what, key, unit in (
+                ("position", "position_rms_m", " m"),
+                ("orientation", "orientation_rms", ""),
+            )
             for rival in ("PID", "PID warm")
         ]
         summary_cases[case] = {
@@ -95,23 +141,52 @@ def run(ctx: RunContext) -> dict:
         rows = 3 if case != "4_path" else 4
         fig, axes = new_figure(rows, 1, size=(8, 2.6 * rows), sharex=False)
         plot_error_norms(axes[0, 0], axes[1, 0], runs, f"Case {case}: error norms, adaptive vs PID")
-        plot_parameters(axes[2, 0], runs["adaptive"], names, range(len(names)), "adaptive parameters (GB body [N m], F [N], M [N m] inertial)")
+        plot_parameters(
+            axes[2, 0],
+            runs["adaptive"],
+            names,
+            range(len(names)),
+            "adaptive parameters (GB body [N m], F [N], M [N m] inertial)",
+        )
         if case == "4_path":
-            plot_path(axes[3, 0], runs, refs[:, :2], "reference", "k--", "Path in the xy plane, then a 2 m descent (Fig. 3.12)")
+            plot_path(
+                axes[3, 0],
+                runs,
+                refs[:, :2],
+                "reference",
+                "k--",
+                "Path in the xy plane, then a 2 m descent (Fig. 3.12)",
+            )
         save(fig, ctx.out_dir / f"case{case}.png")
         ctx.progress(2 + k, total, "adaptive-auv")
 
     return {
         "vehicle": repr(vehicle),
-        "stand_in": "The thesis' ROBUST vehicle parameters and §3.3.1 gains are unpublished: BlueROV2 Heavy (von Benzon et al. 2022) with tuned gains stands in, so the error magnitudes cannot be compared with Fig. 3.7-3.13, only the trends.",
+        "stand_in": (
+            "The thesis' ROBUST vehicle parameters and §3.3.1 gains are unpublished: BlueROV2 Heavy "
+            "(von Benzon et al. 2022) with tuned gains stands in, so the error magnitudes cannot be "
+            "compared with Fig. 3.7-3.13, only the trends."
+        ),
         "current_I_m_s": current,
-        "controllers": {"adaptive": repr(law), "PID": f"{pid!r} with the adaptive law's linearised gains (K_P, K_I, K_D) = {pid.K_P.round(3).tolist()}, {pid.K_I.round(3).tolist()}, {pid.K_D.round(3).tolist()}"},
+        "controllers": {
+            "adaptive": repr(law),
+            "PID": (
+                f"{pid!r} with the adaptive law's linearised gains (K_P, K_I, K_D) = "
+                f"{pid.K_P.round(3).tolist()}, {pid.K_I.round(3).tolist()}, {pid.K_D.round(3).tolist()}"
+            ),
+        },
         "backend": learned["adaptive"].backend,
         "learning_phase": {
             "seconds": LEARNING_S * scale,
             "identified_parameters": parameter_dict(names, theta),
-            "expected_restoring": dict(zip(("GB_x", "GB_y", "GB_z", "F_z"), vehicle.restoring_parameters.tolist())),
-            "note": "F_z = -(W - B) = -0.98 N: the BlueROV2 Heavy is slightly heavy (the thesis' vehicle is neutral, F_z = 0 in Fig. 3.6). GB_z is not identifiable at rest (§3.1.2) and stays near 0 until roll/pitch excite it.",
+            "expected_restoring": dict(
+                zip(("GB_x", "GB_y", "GB_z", "F_z"), vehicle.restoring_parameters.tolist())
+            ),
+            "note": (
+                "F_z = -(W - B) = -0.98 N: the BlueROV2 Heavy is slightly heavy (the thesis' vehicle is "
+                "neutral, F_z = 0 in Fig. 3.6). GB_z is not identifiable at rest (§3.1.2) and stays near "
+                "0 until roll/pitch excite it."
+            ),
         },
         "cases": summary_cases,
     }
@@ -119,7 +194,10 @@ def run(ctx: RunContext) -> dict:
 
 EXPERIMENT = Experiment(
     name="adaptive-auv",
-    description="§3.3.1: adaptive (3.18) vs body-frame PID in a current: learning, station keeping, pitch, yaw, path (Fig. 3.6-3.14)",
+    description=(
+        "§3.3.1: adaptive (3.18) vs body-frame PID in a current: learning, station keeping, "
+        "pitch, yaw, path (Fig. 3.6-3.14)"
+    ),
     run=run,
     options=(
         TIME_SCALE_OPTION,

@@ -21,8 +21,15 @@ from __future__ import annotations
 import numpy as np
 
 import robots
+from experiments.dynamic.vehicle_runs import (
+    BACKEND_OPTION,
+    THESIS_CURRENT,
+    better,
+    parameter_dict,
+    plot_parameters,
+    plot_path,
+)
 from experiments.plotting import new_figure, save
-from experiments.dynamic.vehicle_runs import BACKEND_OPTION, THESIS_CURRENT, better, parameter_dict, plot_parameters, plot_path
 from robots.rotations import euler_rate_matrix_inverse, quaternion_to_rpy
 from robots.vehicle.model import rotation
 from taskqp.control import AdaptiveLaw, ClosedLoop, Trajectory, VelocityPI
@@ -35,38 +42,74 @@ K_S = np.array([333.33, 416, 555, 350, 175, 176])
 K_THETA = np.array([20, 20, 20, 40, 40, 20, 20, 20, 50.0])
 K_P = np.array([333.33, 416, 555, 350, 175, 176])
 K_I = np.array([83, 208, 554, 0, 0, 152.0])
-THESIS = {"e_adaptive_linear": 0.28, "e_PI_linear": 0.30, "e_adaptive_angular": 0.05, "e_PI_angular": 0.07, "k_l": 1.07, "k_a": 1.4}
+THESIS = {
+    "e_adaptive_linear": 0.28,
+    "e_PI_linear": 0.30,
+    "e_adaptive_angular": 0.05,
+    "e_PI_angular": 0.07,
+    "k_l": 1.07,
+    "k_a": 1.4,
+}
 
 
 class GoalSeeking:
     """Action A_g: v = min(v_max, k_p d) towards the goal, scaled by cos(heading error) >= 0;
     yaw rate k_psi * heading error (saturated); roll, pitch -> 0; depth held. Reference rows."""
 
-    def __init__(self, v_max: float = 0.5, k_p: float = 0.2, k_psi: float = 0.5, r_max: float = 0.2, k_att: float = 1.0, k_z: float = 0.5, reach: float = 1.0) -> None:
-        self.v_max, self.k_p, self.k_psi, self.r_max, self.k_att, self.k_z, self.reach = v_max, k_p, k_psi, r_max, k_att, k_z, reach
+    def __init__(
+        self,
+        v_max: float = 0.5,
+        k_p: float = 0.2,
+        k_psi: float = 0.5,
+        r_max: float = 0.2,
+        k_att: float = 1.0,
+        k_z: float = 0.5,
+        reach: float = 1.0,
+    ) -> None:
+        self.v_max, self.k_p, self.k_psi, self.r_max, self.k_att, self.k_z, self.reach = (
+            v_max,
+            k_p,
+            k_psi,
+            r_max,
+            k_att,
+            k_z,
+            reach,
+        )
 
     def reference(self, x: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:
         p, q = x[0:3], x[3:7]
         rpy = quaternion_to_rpy(q)
         d = goal - p[:2]
         distance = float(np.hypot(*d))
-        heading_error = float(np.angle(np.exp(1j * (np.arctan2(d[1], d[0]) - rpy[2])))) if distance > 0.2 else 0.0
+        heading_error = (
+            float(np.angle(np.exp(1j * (np.arctan2(d[1], d[0]) - rpy[2])))) if distance > 0.2 else 0.0
+        )
         speed = min(self.v_max, self.k_p * distance) * max(0.0, np.cos(heading_error))
         v = np.zeros(3)
         if distance > 1e-9:
             v[:2] = speed * d / distance
         v[2] = self.k_z * (DEPTH - p[2])
-        rpy_rate = np.array([-self.k_att * rpy[0], -self.k_att * rpy[1], np.clip(self.k_psi * heading_error, -self.r_max, self.r_max)])
+        rpy_rate = np.array(
+            [
+                -self.k_att * rpy[0],
+                -self.k_att * rpy[1],
+                np.clip(self.k_psi * heading_error, -self.r_max, self.r_max),
+            ]
+        )
         omega_I = rotation(q) @ euler_rate_matrix_inverse(rpy) @ rpy_rate
         return np.concatenate((p, q, v, omega_I)), distance
 
 
-def drive(loop: ClosedLoop, guidance: GoalSeeking, current: np.ndarray, max_seconds: float, backend: str) -> tuple[Trajectory, float | None, list[float]]:
+def drive(
+    loop: ClosedLoop, guidance: GoalSeeking, current: np.ndarray, max_seconds: float, backend: str
+) -> tuple[Trajectory, float | None, list[float]]:
     """Run through G2..G4 from G1; returns the trajectory, the completion time (None if G4 was
     not reached within max_seconds) and the arrival times."""
     step = loop.step_function(backend)
     steps = int(round(max_seconds / DT))
-    x = loop.initial_state(position=[*WAYPOINTS[0], DEPTH], rpy=[0.0, 0.0, np.arctan2(*(WAYPOINTS[1] - WAYPOINTS[0])[::-1])])
+    x = loop.initial_state(
+        position=[*WAYPOINTS[0], DEPTH], rpy=[0.0, 0.0, np.arctan2(*(WAYPOINTS[1] - WAYPOINTS[0])[::-1])]
+    )
     X, Y = [x], []
     goal, arrivals = 1, []
     for k in range(steps):
@@ -88,7 +131,9 @@ def error_integral(traj: Trajectory, t_final: float) -> tuple[float, float]:
     """Eq. (3.48) for the linear and angular parts of s, up to t_final [s]."""
     n = min(int(round(t_final / DT)), traj.s.shape[0])
     s = traj.s[:n]
-    return float(np.sum(np.linalg.norm(s[:, :3], axis=1)) * DT / t_final), float(np.sum(np.linalg.norm(s[:, 3:], axis=1)) * DT / t_final)
+    return float(np.sum(np.linalg.norm(s[:, :3], axis=1)) * DT / t_final), float(
+        np.sum(np.linalg.norm(s[:, 3:], axis=1)) * DT / t_final
+    )
 
 
 def run(ctx: RunContext) -> dict:
@@ -97,13 +142,19 @@ def run(ctx: RunContext) -> dict:
     vehicle = robots.girona500()
     controllers = {
         "PI": VelocityPI(K_P=K_P, K_I=K_I),
-        "adaptive (K_theta as rates)": AdaptiveLaw("persistent", K_s=K_S, K_theta=1.0 / K_THETA, velocity_only=True),
-        "adaptive (K_theta literal, Eq. 3.5)": AdaptiveLaw("persistent", K_s=K_S, K_theta=K_THETA, velocity_only=True),
+        "adaptive (K_theta as rates)": AdaptiveLaw(
+            "persistent", K_s=K_S, K_theta=1.0 / K_THETA, velocity_only=True
+        ),
+        "adaptive (K_theta literal, Eq. 3.5)": AdaptiveLaw(
+            "persistent", K_s=K_S, K_theta=K_THETA, velocity_only=True
+        ),
     }
     guidance = GoalSeeking()
     runs, done, arrivals = {}, {}, {}
     for i, (label, law) in enumerate(controllers.items()):
-        runs[label], done[label], arrivals[label] = drive(ClosedLoop(vehicle, law, None, DT), guidance, current, max_seconds, backend)
+        runs[label], done[label], arrivals[label] = drive(
+            ClosedLoop(vehicle, law, None, DT), guidance, current, max_seconds, backend
+        )
         ctx.progress(i + 1, len(controllers), "robust-waypoints")
 
     finished = [t for t in done.values() if t is not None]
@@ -120,7 +171,10 @@ def run(ctx: RunContext) -> dict:
             "e_PI_angular": pi_a,
             "k_l": pi_l / e_l if e_l > 0 else float("inf"),
             "k_a": pi_a / e_a if e_a > 0 else float("inf"),
-            "better": [better("linear error integral (3.48)", {label: e_l, "PI": pi_l}), better("angular error integral (3.48)", {label: e_a, "PI": pi_a})],
+            "better": [
+                better("linear error integral (3.48)", {label: e_l, "PI": pi_l}),
+                better("angular error integral (3.48)", {label: e_a, "PI": pi_a}),
+            ],
         }
 
     fig, axes = new_figure(2, 2, size=(11, 8), sharex=False)
@@ -138,12 +192,21 @@ def run(ctx: RunContext) -> dict:
     save(fig, ctx.out_dir / "waypoints.png")
     fig, axes = new_figure(1, 1, size=(8, 4))
     label = "adaptive (K_theta as rates)"
-    plot_parameters(axes[0, 0], runs[label], controllers[label].parameter_names, range(9), f"{label}: parameters (Fig. 3.30)")
+    plot_parameters(
+        axes[0, 0],
+        runs[label],
+        controllers[label].parameter_names,
+        range(9),
+        f"{label}: parameters (Fig. 3.30)",
+    )
     save(fig, ctx.out_dir / "parameters.png")
 
     return {
         "vehicle": repr(vehicle),
-        "stand_in": "ROBUST's UVMS has no published model: Girona 500 (UWSim parameters) with direct wrench actuation stands in, so the numbers test the mechanism, not the sea trial.",
+        "stand_in": (
+            "ROBUST's UVMS has no published model: Girona 500 (UWSim parameters) with direct wrench "
+            "actuation stands in, so the numbers test the mechanism, not the sea trial."
+        ),
         "current_I_m_s": current,
         "gains": {"K_s": K_S, "K_theta": K_THETA, "K_P": K_P, "K_I": K_I},
         "backend": runs["PI"].backend,
@@ -153,20 +216,37 @@ def run(ctx: RunContext) -> dict:
         "error_integrals_3_48": comparisons,
         "verdict": [
             f"{label}: k_l = {c['k_l']:.3g}, k_a = {c['k_a']:.3g} (> 1: adaptive better; the sea trial: 1.07, 1.4); "
-            + ("adaptive better" if c["k_l"] > 1 and c["k_a"] > 1 else "PI better" if c["k_l"] < 1 and c["k_a"] < 1 else "mixed")
+            + (
+                "adaptive better"
+                if c["k_l"] > 1 and c["k_a"] > 1
+                else "PI better"
+                if c["k_l"] < 1 and c["k_a"] < 1
+                else "mixed"
+            )
             for label, c in comparisons.items()
         ],
         "thesis_sea_trial": THESIS,
-        "final_parameters": {label: parameter_dict(controllers[label].parameter_names, runs[label].law_state[-1]) for label in list(controllers)[1:]},
+        "final_parameters": {
+            label: parameter_dict(controllers[label].parameter_names, runs[label].law_state[-1])
+            for label in list(controllers)[1:]
+        },
     }
 
 
 EXPERIMENT = Experiment(
     name="robust-waypoints",
-    description="§3.4.1: waypoints G1..G4 in a current, velocity-only adaptive (3.47) vs PI with the thesis' gains, error integrals (3.48)",
+    description=(
+        "§3.4.1: waypoints G1..G4 in a current, velocity-only adaptive (3.47) vs PI with the "
+        "thesis' gains, error integrals (3.48)"
+    ),
     run=run,
     options=(
-        Option("max_duration", float, 600.0, "stop after this many seconds even if G4 is not reached (e.g. 20 for a smoke run)"),
+        Option(
+            "max_duration",
+            float,
+            600.0,
+            "stop after this many seconds even if G4 is not reached (e.g. 20 for a smoke run)",
+        ),
         Option("current_x", float, THESIS_CURRENT[0], "inertial current, north [m/s]"),
         Option("current_y", float, THESIS_CURRENT[1], "inertial current, east [m/s]"),
         BACKEND_OPTION,

@@ -17,8 +17,16 @@ from __future__ import annotations
 import numpy as np
 
 import robots
+from experiments.dynamic.vehicle_runs import (
+    BACKEND_OPTION,
+    THESIS_CURRENT,
+    TIME_SCALE_OPTION,
+    better,
+    error_metrics,
+    parameter_dict,
+    plot_error_norms,
+)
 from experiments.plotting import new_figure, save
-from experiments.dynamic.vehicle_runs import BACKEND_OPTION, THESIS_CURRENT, TIME_SCALE_OPTION, better, error_metrics, parameter_dict, plot_error_norms
 from robots.actuation.thrusters import effective_gains, equivalent_gain_matrix
 from taskqp.control import ClosedLoop
 from taskqp.control.references import Segment, pose_references
@@ -28,7 +36,14 @@ from taskqp.tools.registry import Experiment, Option, RunContext
 DT = 0.01
 #: Eq. (3.46): True where K_eq has a structural zero for the thesis' 8-thruster allocation
 ZERO_PATTERN_3_46 = np.array(
-    [[0, 0, 1, 1, 1, 0], [0, 0, 1, 1, 1, 0], [1, 1, 0, 0, 0, 1], [1, 1, 0, 0, 0, 1], [1, 1, 0, 0, 0, 1], [0, 0, 1, 1, 1, 0]],
+    [
+        [0, 0, 1, 1, 1, 0],
+        [0, 0, 1, 1, 1, 0],
+        [1, 1, 0, 0, 0, 1],
+        [1, 1, 0, 0, 0, 1],
+        [1, 1, 0, 0, 0, 1],
+        [0, 0, 1, 1, 1, 0],
+    ],
     dtype=bool,
 )
 #: the two K_eq the thesis prints (last sample, real condition without / with current)
@@ -69,15 +84,28 @@ def run(ctx: RunContext) -> dict:
     thruster = robots.t200(k1=1.0, k2=-0.5)
     law = adaptive_law(vehicle, bandwidth=1.0)
     names = law.parameter_names
-    refs = pose_references([Segment(5.0 * scale), Segment(10.0 * scale, position=(ctx.options["distance"], 0.0, 0.0)), Segment(45.0 * scale)], DT)
+    refs = pose_references(
+        [
+            Segment(5.0 * scale),
+            Segment(10.0 * scale, position=(ctx.options["distance"], 0.0, 0.0)),
+            Segment(45.0 * scale),
+        ],
+        DT,
+    )
     still, sea = np.zeros(3), np.array(THESIS_CURRENT)
     layout = robots.bluerov2_heavy_layout()
     conditions = {
         "ideal": (robots.IdealThrusters(layout, thruster.max_thrust), still),
         "real": (robots.ThrusterDynamics(layout, thruster), still),
         "real + current": (robots.ThrusterDynamics(layout, thruster), sea),
-        "real + current, K_inf_hat x1.5": (robots.ThrusterDynamics(layout, thruster, k_inf_hat=1.5 * thruster.steady_state_gain), sea),
-        "real + current, planar layout": (robots.ThrusterDynamics(robots.bluerov2_heavy_layout(horizontal_height=0.0), thruster), sea),
+        "real + current, K_inf_hat x1.5": (
+            robots.ThrusterDynamics(layout, thruster, k_inf_hat=1.5 * thruster.steady_state_gain),
+            sea,
+        ),
+        "real + current, planar layout": (
+            robots.ThrusterDynamics(robots.bluerov2_heavy_layout(horizontal_height=0.0), thruster),
+            sea,
+        ),
     }
     runs, k_eq, voltages = {}, {}, {}
     for i, (label, (actuators, current)) in enumerate(conditions.items()):
@@ -98,12 +126,24 @@ def run(ctx: RunContext) -> dict:
     fig, axes = new_figure(2, 1, size=(8, 6))
     for label, traj in main.items():
         for j, color in zip((3, 4, 5), ("C0", "C1", "C2")):
-            axes[0, 0].plot(traj.t, traj.law_state[:, j], color=color, linestyle={"ideal": ":", "real": "--", "real + current": "-"}[label], label=f"{names[j]} {label}")
+            axes[0, 0].plot(
+                traj.t,
+                traj.law_state[:, j],
+                color=color,
+                linestyle={"ideal": ":", "real": "--", "real + current": "-"}[label],
+                label=f"{names[j]} {label}",
+            )
     axes[0, 0].set_title("Linear parameters F [N] (Fig. 3.17)")
     axes[0, 0].legend(ncol=3, fontsize="x-small")
     for label, style in (("real + current", "-"), ("real + current, K_inf_hat x1.5", "--")):
         for j, color in zip((3, 4, 5), ("C0", "C1", "C2")):
-            axes[1, 0].plot(runs[label].t, runs[label].law_state[:, j], color=color, linestyle=style, label=f"{names[j]} {label}")
+            axes[1, 0].plot(
+                runs[label].t,
+                runs[label].law_state[:, j],
+                color=color,
+                linestyle=style,
+                label=f"{names[j]} {label}",
+            )
     axes[1, 0].set_title("Exact vs 50% overestimated K_inf_hat (Fig. 3.18)")
     axes[1, 0].legend(ncol=2, fontsize="x-small")
     save(fig, ctx.out_dir / "parameters.png")
@@ -112,41 +152,76 @@ def run(ctx: RunContext) -> dict:
     theta = {label: runs[label].law_state[-1] for label in runs}
     exact, over = theta["real + current"][3:6], theta["real + current, K_inf_hat x1.5"][3:6]
     ratio = [float(b / a) if abs(a) > 1e-9 else None for a, b in zip(exact, over)]
-    last_quarter = {label: float(np.linalg.norm(traj.error[-traj.error.shape[0] // 4 :, :3], axis=1).max()) for label, traj in runs.items()}
+    last_quarter = {
+        label: float(np.linalg.norm(traj.error[-traj.error.shape[0] // 4 :, :3], axis=1).max())
+        for label, traj in runs.items()
+    }
     pattern = {label: float(np.abs(K[ZERO_PATTERN_3_46]).max()) for label, K in k_eq.items()}
     return {
         "vehicle": repr(vehicle),
         "thruster": repr(thruster) + f"; K_inf = {thruster.steady_state_gain:.4g} N/V",
-        "stand_in": "The open-frame vehicle of the thesis' ref. [17] and Yoerger's measured thruster parameters are not published: BlueROV2 Heavy with a T200-sized Yoerger model stands in; k1, k2 of Eq. 3.25 are illustrative. K_eq values therefore differ from the thesis' printed ones; the structure is what compares.",
+        "stand_in": (
+            "The open-frame vehicle of the thesis' ref. [17] and Yoerger's measured thruster "
+            "parameters are not published: BlueROV2 Heavy with a T200-sized Yoerger model stands in; "
+            "k1, k2 of Eq. 3.25 are illustrative. K_eq values therefore differ from the thesis' "
+            "printed ones; the structure is what compares."
+        ),
         "backend": runs["ideal"].backend,
         "metrics": metrics,
         "better": [
             better("position RMS", {k: metrics[k]["position_rms_m"] for k in ("ideal", "real")}, " m"),
-            better("position RMS", {k: metrics[k]["position_rms_m"] for k in ("real", "real + current")}, " m"),
-            better("position max", {k: metrics[k]["position_max_m"] for k in ("ideal", "real + current")}, " m"),
+            better(
+                "position RMS", {k: metrics[k]["position_rms_m"] for k in ("real", "real + current")}, " m"
+            ),
+            better(
+                "position max", {k: metrics[k]["position_max_m"] for k in ("ideal", "real + current")}, " m"
+            ),
         ],
         "final_error_m": {label: m["position_final_m"] for label, m in metrics.items()},
         "max_error_last_quarter_m": last_quarter,
-        "steady_state_note": "With the current the errors settle to zero. In still water ('real') the horizontal thrusters work around n = 0, where Yoerger's n|n| model has no linear damping (its time constant grows without bound), and the loop keeps hunting in a limit cycle of a few cm instead of settling: the thesis reports a null steady-state error there.",
+        "steady_state_note": (
+            "With the current the errors settle to zero. In still water ('real') the horizontal "
+            "thrusters work around n = 0, where Yoerger's n|n| model has no linear damping (its time "
+            "constant grows without bound), and the loop keeps hunting in a limit cycle of a few cm "
+            "instead of settling: the thesis reports a null steady-state error there."
+        ),
         "final_parameters": {label: parameter_dict(names, th) for label, th in theta.items()},
         "K_eq_last_sample": {label: K.round(4) for label, K in k_eq.items()},
         "K_eq_thesis": THESIS_K_EQ,
         "voltages_last_sample_V": {label: v.round(4) for label, v in voltages.items()},
-        "K_eq_note": "Without current the last sample's horizontal voltages are ~0 (station keeping in still water needs almost no horizontal thrust) and Yoerger's propellers are slowest near n = 0, so K_i = T_i / v_i there is a ratio of small, unsettled numbers: diagonal terms far from 1, even negative, as the thesis' -0.0755. With the current the horizontal thrusters carry the drag and K_eq is near I, with off-diagonal (x, y) <-> yaw terms from the thrust degradation.",
+        "K_eq_note": (
+            "Without current the last sample's horizontal voltages are ~0 (station keeping in still "
+            "water needs almost no horizontal thrust) and Yoerger's propellers are slowest near n = "
+            "0, so K_i = T_i / v_i there is a ratio of small, unsettled numbers: diagonal terms far "
+            "from 1, even negative, as the thesis' -0.0755. With the current the horizontal "
+            "thrusters carry the drag and K_eq is near I, with off-diagonal (x, y) <-> yaw terms "
+            "from the thrust degradation."
+        ),
         "K_eq_zero_pattern_3_46": {
             "max_abs_where_3_46_has_zeros": pattern,
-            "note": "Eq. (3.46) holds exactly for the planar layout of Fig. 2.5; the BlueROV2 Heavy's horizontal thrusters sit 0.085 m below the origin, so they also produce roll/pitch moments and K_eq couples (x, y, yaw) with (roll, pitch).",
+            "note": (
+                "Eq. (3.46) holds exactly for the planar layout of Fig. 2.5; the BlueROV2 Heavy's "
+                "horizontal thrusters sit 0.085 m below the origin, so they also produce roll/pitch "
+                "moments and K_eq couples (x, y, yaw) with (roll, pitch)."
+            ),
         },
         "K_inf_overestimate_50pct": {
             "F_ratio_overestimated_over_exact": ratio,
-            "note": "With K_inf_hat 1.5 K_inf the thrusters deliver 2/3 of tau_c at steady state (K_eq ~ 0.67 I), so the identified forces grow by ~1.5 to compensate: the parameters lose their physical meaning (§3.3.1).",
+            "note": (
+                "With K_inf_hat 1.5 K_inf the thrusters deliver 2/3 of tau_c at steady state (K_eq ~ "
+                "0.67 I), so the identified forces grow by ~1.5 to compensate: the parameters lose their "
+                "physical meaning (§3.3.1)."
+            ),
         },
     }
 
 
 EXPERIMENT = Experiment(
     name="thruster-dynamics",
-    description="§3.3.1 with thruster dynamics: ideal / Yoerger / Yoerger + current, K_eq (3.32) vs the thesis, zero pattern (3.46), K_inf x1.5 (Fig. 3.15-3.18)",
+    description=(
+        "§3.3.1 with thruster dynamics: ideal / Yoerger / Yoerger + current, K_eq (3.32) vs the "
+        "thesis, zero pattern (3.46), K_inf x1.5 (Fig. 3.15-3.18)"
+    ),
     run=run,
     options=(
         TIME_SCALE_OPTION,

@@ -9,8 +9,16 @@ from taskqp.tools.registry import Option
 
 #: the sea current of §3.3.1 and §3.4.1 [m/s], inertial NED
 THESIS_CURRENT = (0.2, 0.2, 0.0)
-BACKEND_OPTION = Option("backend", str, "compiled", "compiled (C, cached) | vm (CasADi virtual machine) | numpy")
-TIME_SCALE_OPTION = Option("time_scale", float, 1.0, "multiplies every phase duration (1.0 = the embedded defaults that reproduce the thesis' scenario; e.g. 0.05 for a smoke run)")
+BACKEND_OPTION = Option(
+    "backend", str, "compiled", "compiled (C, cached) | vm (CasADi virtual machine) | numpy"
+)
+TIME_SCALE_OPTION = Option(
+    "time_scale",
+    float,
+    1.0,
+    "multiplies every phase duration (1.0 = the embedded defaults that reproduce the thesis' "
+    "scenario; e.g. 0.05 for a smoke run)",
+)
 
 
 def error_norms(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
@@ -38,7 +46,10 @@ def better(metric: str, values: dict[str, float], unit: str = "", floor: float =
     if high <= floor:
         return f"{metric}: {best} and {second} tie (both <= {floor:g}{unit}: zero error)"
     ratio = "inf" if low <= 0.0 else f"{high / low:.3g}x"
-    return f"{metric}: {best} better than {second} ({low:.4g} vs {high:.4g}{unit}; {ratio}, {100 * (1 - low / high):.1f}% lower)"
+    lower = 100 * (1 - low / high)
+    return (
+        f"{metric}: {best} better than {second} ({low:.4g} vs {high:.4g}{unit}; {ratio}, {lower:.1f}% lower)"
+    )
 
 
 def parameter_dict(names, theta: np.ndarray) -> dict[str, float]:
@@ -65,7 +76,14 @@ def plot_parameters(ax, traj: Trajectory, names, indices, title: str) -> None:
     ax.legend(ncol=3, fontsize="small")
 
 
-def plot_path(ax, runs: dict[str, Trajectory], reference_xy: np.ndarray, reference_label: str, reference_style: str, title: str) -> None:
+def plot_path(
+    ax,
+    runs: dict[str, Trajectory],
+    reference_xy: np.ndarray,
+    reference_label: str,
+    reference_style: str,
+    title: str,
+) -> None:
     """Top view, north up: x (North) against y (East) of each run beside the reference points."""
     ax.plot(reference_xy[:, 1], reference_xy[:, 0], reference_style, label=reference_label)
     for label, traj in runs.items():

@@ -20,16 +20,16 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from experiments.plotting import new_figure, save
 from experiments.kinematic.solver_scenes import build_hierarchy, make_robot, make_scene, start_state
+from experiments.plotting import new_figure, save
+from robots.rotations import quaternion_to_rotation
 from taskqp import HQP, STPIK, simulate
+from taskqp.errors import TaskqpError
+from taskqp.solvers.hqp.backends import BACKENDS
+from taskqp.solvers.mink.adapter import MinkIK
 from taskqp.tools.campaign import run_campaign
 from taskqp.tools.cli import format_table
-from taskqp.errors import TaskqpError
-from taskqp.solvers.mink.adapter import MinkIK
-from taskqp.solvers.hqp.backends import BACKENDS
 from taskqp.tools.registry import Experiment, Option, RunContext
-from robots.rotations import quaternion_to_rotation
 from tasks.end_effector import rotation_vector
 
 SOLVERS = ("stpik-fast", "stpik-exhaustive", "stpik-sns", *(f"hqp-{b}" for b in BACKENDS), "mink")
@@ -75,7 +75,9 @@ def _depths(log) -> dict[str, float]:
                 depth = np.maximum(depth, th[f"lower_{kind}"] - v)
             out[kind] = max(out[kind], float(depth[1:].max(initial=0.0)))
             if kind == "safety":
-                out["safety_growth"] = max(out["safety_growth"], float((depth[1:] - depth[0]).max(initial=0.0)))
+                out["safety_growth"] = max(
+                    out["safety_growth"], float((depth[1:] - depth[0]).max(initial=0.0))
+                )
     return out
 
 
@@ -125,7 +127,11 @@ def run_scene(job: SceneJob) -> dict:
 
 def _percentiles(samples: np.ndarray) -> dict[str, float]:
     us = samples * 1e6
-    return {"median": float(np.median(us)), "p95": float(np.percentile(us, 95)), "p99": float(np.percentile(us, 99))}
+    return {
+        "median": float(np.median(us)),
+        "p95": float(np.percentile(us, 95)),
+        "p99": float(np.percentile(us, 99)),
+    }
 
 
 def _aggregate(results: list[dict], solvers: tuple[str, ...]) -> dict:
@@ -142,11 +148,23 @@ def _aggregate(results: list[dict], solvers: tuple[str, ...]) -> dict:
             "failed_runs": len(runs) - len(done),
             "success_rate": sum(m["success"] for _, m in done) / max(len(runs), 1),
             "success_rate_reachable": sum(m["success"] for m in reachable) / max(n_reachable, 1),
-            "final_position_error_m": {"median": _median([m["final_position_error_m"] for _, m in done]), "max": _max([m["final_position_error_m"] for _, m in done])},
+            "final_position_error_m": {
+                "median": _median([m["final_position_error_m"] for _, m in done]),
+                "max": _max([m["final_position_error_m"] for _, m in done]),
+            },
             "final_angle_error_rad": {"median": _median([m["final_angle_error_rad"] for _, m in done])},
-            "depth_past_safety": {"max": _max([m["depth_past_safety"] for _, m in done]), "scenes_past": sum(m["depth_past_safety"] > VIOLATION_BINS[1] for _, m in done)},
-            "depth_past_physical": {"max": _max([m["depth_past_physical"] for _, m in done]), "scenes_past": sum(m["depth_past_physical"] > VIOLATION_BINS[1] for _, m in done)},
-            "safety_depth_growth": {"max": _max([m["safety_depth_growth"] for _, m in done]), "scenes": sum(m["safety_depth_growth"] > VIOLATION_BINS[1] for _, m in done)},
+            "depth_past_safety": {
+                "max": _max([m["depth_past_safety"] for _, m in done]),
+                "scenes_past": sum(m["depth_past_safety"] > VIOLATION_BINS[1] for _, m in done),
+            },
+            "depth_past_physical": {
+                "max": _max([m["depth_past_physical"] for _, m in done]),
+                "scenes_past": sum(m["depth_past_physical"] > VIOLATION_BINS[1] for _, m in done),
+            },
+            "safety_depth_growth": {
+                "max": _max([m["safety_depth_growth"] for _, m in done]),
+                "scenes": sum(m["safety_depth_growth"] > VIOLATION_BINS[1] for _, m in done),
+            },
             "steps_to_converge": {"median": _median(steps), "mean": float(np.mean(steps)) if steps else None},
             "time_per_step_us": _percentiles(times),
             "failures": sorted({m["failed"] for _, m in runs if "failed" in m}),
@@ -171,7 +189,9 @@ def _table(summary: dict) -> list[dict]:
                 "solver": name,
                 "success": f"{s['success_rate']:.0%}",
                 "reachable": f"{s['success_rate_reachable']:.0%}",
-                "pos err med [mm]": None if s["final_position_error_m"]["median"] is None else s["final_position_error_m"]["median"] * 1e3,
+                "pos err med [mm]": None
+                if s["final_position_error_m"]["median"] is None
+                else s["final_position_error_m"]["median"] * 1e3,
                 "past safety max": s["depth_past_safety"]["max"],
                 "scenes past safety": s["depth_past_safety"]["scenes_past"],
                 "deepened max": s["safety_depth_growth"]["max"],
@@ -189,7 +209,14 @@ def _table(summary: dict) -> list[dict]:
 def _figures(results: list[dict], solvers: tuple[str, ...], out_dir) -> None:
     fig, axes = new_figure(1, 1, size=(10.0, 4.5))
     ax = axes[0, 0]
-    samples = [np.concatenate([r["runs"][n]["step_times_s"] for r in results if "failed" not in r["runs"][n]] or [np.full(1, np.nan)]) * 1e6 for n in solvers]
+    samples = [
+        np.concatenate(
+            [r["runs"][n]["step_times_s"] for r in results if "failed" not in r["runs"][n]]
+            or [np.full(1, np.nan)]
+        )
+        * 1e6
+        for n in solvers
+    ]
     ax.boxplot(samples, showfliers=False)
     ax.set_xticks(range(1, len(solvers) + 1), solvers, rotation=30, ha="right")
     ax.set_yscale("log")
@@ -204,8 +231,12 @@ def _figures(results: list[dict], solvers: tuple[str, ...], out_dir) -> None:
     labels[-1] = f"> {edges[-2]:g}"
     width = 0.8 / len(solvers)
     for k, name in enumerate(solvers):
-        depths = np.array([r["runs"][name]["depth_past_safety"] for r in results if "failed" not in r["runs"][name]])
-        counts = [int(np.sum(depths <= edges[1]))] + [int(np.sum((depths > a) & (depths <= b))) for a, b in zip(edges[1:-1], edges[2:])]
+        depths = np.array(
+            [r["runs"][name]["depth_past_safety"] for r in results if "failed" not in r["runs"][name]]
+        )
+        counts = [int(np.sum(depths <= edges[1]))] + [
+            int(np.sum((depths > a) & (depths <= b))) for a, b in zip(edges[1:-1], edges[2:])
+        ]
         ax.bar(np.arange(len(counts)) + k * width, counts, width, label=name)
     ax.set_xticks(np.arange(len(labels)) + 0.4 - width / 2, labels)
     ax.set_xlabel("largest depth past a safety threshold in a scene [rad or m]")
@@ -234,7 +265,13 @@ def run(ctx: RunContext) -> dict:
     _figures(results, solvers, ctx.out_dir)
     table = _table(summary)
     print(format_table(table))
-    per_scene = [{**r["scene"], "runs": {n: {k: v for k, v in m.items() if k != "step_times_s"} for n, m in r["runs"].items()}} for r in results]
+    per_scene = [
+        {
+            **r["scene"],
+            "runs": {n: {k: v for k, v in m.items() if k != "step_times_s"} for n, m in r["runs"].items()},
+        }
+        for r in results
+    ]
     return {
         "scenes": scenes,
         "seed": options["seed"],
@@ -249,7 +286,10 @@ def run(ctx: RunContext) -> dict:
 
 EXPERIMENT = Experiment(
     name="compare-solvers",
-    description="STPIK (fast, exhaustive), HQP on every backend and mink on seeded random Jaco2 / UVMS scenes: success, errors, violations, time per step",
+    description=(
+        "STPIK (fast, exhaustive), HQP on every backend and mink on seeded random Jaco2 / UVMS "
+        "scenes: success, errors, violations, time per step"
+    ),
     run=run,
     options=(
         Option("scenes", int, 100, "number of random scenes (half Jaco2, half UVMS)"),
@@ -257,6 +297,8 @@ EXPERIMENT = Experiment(
         Option("dt", float, 0.01, "control period [s]"),
         Option("seed", int, 0, "campaign seed"),
         Option("workers", int, 0, "local worker processes; 0: one per core, 1: in this process"),
-        Option("scheduler", str, "", "Dask scheduler address (tcp://host:8786) to run the scenes on a cluster"),
+        Option(
+            "scheduler", str, "", "Dask scheduler address (tcp://host:8786) to run the scenes on a cluster"
+        ),
     ),
 )

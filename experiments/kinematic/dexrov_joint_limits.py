@@ -40,22 +40,33 @@ SCENARIOS = {
 def _circle(robot: robots.UVMS) -> Circle:
     p0 = robot.frame_pose(robot.state(q=Q0))[0]
     # the arm base frame 0 coincides with the inertial frame here (fixed base, identity mount)
-    return Circle(p0 - np.array([0.0, RADIUS, 0.0]), RADIUS, PERIOD, u=(0.0, 1.0, 0.0), v=(0.0, 0.0, 1.0), ramp=RAMP)
+    return Circle(
+        p0 - np.array([0.0, RADIUS, 0.0]), RADIUS, PERIOD, u=(0.0, 1.0, 0.0), v=(0.0, 0.0, 1.0), ramp=RAMP
+    )
 
 
 def _error_stats(log, dt: float) -> dict:
     error = log.errors["ee_position"]
-    settled = error[int(SETTLE / dt):]
-    return {"rms_m": float(np.sqrt(np.mean(settled**2))), "max_m": float(settled.max()), "max_including_start_m": float(error.max())}
+    settled = error[int(SETTLE / dt) :]
+    return {
+        "rms_m": float(np.sqrt(np.mean(settled**2))),
+        "max_m": float(settled.max()),
+        "max_including_start_m": float(error.max()),
+    }
 
 
-def _run_scenario(robot, file: str, limit_names: list[str], duration: float, dt: float, ctx: RunContext, label: str) -> dict:
+def _run_scenario(
+    robot, file: str, limit_names: list[str], duration: float, dt: float, ctx: RunContext, label: str
+) -> dict:
     hierarchy = taskqp.load_hierarchy(file, robot)
     hierarchy.task("ee_position").set_target(_circle(robot))
     state = robot.state(q=Q0)
     log = taskqp.simulate(taskqp.STPIK(hierarchy), state, duration, dt=dt, progress=ctx.progress, label=label)
     free = taskqp.simulate(
-        taskqp.STPIK(taskqp.Hierarchy([EndEffectorPosition(robot, _circle(robot), gain=2.0)])), state, duration, dt=dt
+        taskqp.STPIK(taskqp.Hierarchy([EndEffectorPosition(robot, _circle(robot), gain=2.0)])),
+        state,
+        duration,
+        dt=dt,
     )
     limits = {}
     for name in limit_names:
@@ -68,14 +79,22 @@ def _run_scenario(robot, file: str, limit_names: list[str], duration: float, dt:
             "safety_thresholds_rad": [task.thresholds.lower_safety, task.thresholds.upper_safety],
             "start_rad": float(values[0]),
             "max_past_safety_after_reaching_it_rad": float(
-                max((task.thresholds.depth_past_safety(v) for v in values[inside[0]:]), default=np.nan) if inside.size else np.nan
+                max((task.thresholds.depth_past_safety(v) for v in values[inside[0] :]), default=np.nan)
+                if inside.size
+                else np.nan
             ),
             "max_past_physical_rad": float(max(task.thresholds.depth_past_physical(v) for v in values)),
             "time_to_safe_set_s": float(log.t[inside[0]]) if inside.size else None,
             "active_fraction": float(np.mean(log.active[name] != 0)),
             "free_run_range_rad": [float(free.q[:, joint].min()), float(free.q[:, joint].max())],
         }
-    plot_set_based(log, limit_names, ctx.out_dir / f"{label}_limits.png", title=f"{label}: joint limits (Fig. 4.29/4.31)", units="rad")
+    plot_set_based(
+        log,
+        limit_names,
+        ctx.out_dir / f"{label}_limits.png",
+        title=f"{label}: joint limits (Fig. 4.29/4.31)",
+        units="rad",
+    )
     fig, axes = new_figure(2, 1, size=(8, 6))
     for j in range(robot.n_joints):
         axes[0, 0].plot(log.t, log.q[:, j], label=f"q{j + 1}")
@@ -107,7 +126,10 @@ def _run_scenario(robot, file: str, limit_names: list[str], duration: float, dt:
 def run(ctx: RunContext) -> dict:
     duration, dt = ctx.options["duration"], ctx.options["dt"]
     robot = robots.UVMS.fixed_base(robots.arms.intervention_6dof())
-    results = {label: _run_scenario(robot, file, names, duration, dt, ctx, label) for label, (file, names) in SCENARIOS.items()}
+    results = {
+        label: _run_scenario(robot, file, names, duration, dt, ctx, label)
+        for label, (file, names) in SCENARIOS.items()
+    }
     violations = [
         (label, name, entry["max_past_safety_after_reaching_it_rad"])
         for label, result in results.items()
@@ -115,7 +137,12 @@ def run(ctx: RunContext) -> dict:
     ]
     return {
         "arm": "intervention_6dof (robots.arms; stands in for the unpublished DexROV arm)",
-        "trajectory": {"radius_m": RADIUS, "period_s": PERIOD, "plane": "y-z of the arm base", "start_q_rad": Q0},
+        "trajectory": {
+            "radius_m": RADIUS,
+            "period_s": PERIOD,
+            "plane": "y-z of the arm base",
+            "start_q_rad": Q0,
+        },
         "scenarios": results,
         "max_violation_past_safety_rad": max(v for _, _, v in violations),
         "statement": (
@@ -129,5 +156,8 @@ EXPERIMENT = Experiment(
     name="dexrov-joint-limits",
     description="Thesis §4.4.5: EE circle with joint 5 max, then joint 3 max + joint 5 min (STPIK, 6-DOF arm)",
     run=run,
-    options=(Option("duration", float, 40.0, "simulated time per run [s]"), Option("dt", float, 0.01, "sampling time [s]")),
+    options=(
+        Option("duration", float, 40.0, "simulated time per run [s]"),
+        Option("dt", float, 0.01, "sampling time [s]"),
+    ),
 )

@@ -30,8 +30,8 @@ import robots
 from experiments.kinematic import dls_figures
 from experiments.kinematic.dls_metrics import evaluate, excess_error, reach_radius, rms, yes_no
 from experiments.kinematic.dls_protocol import BLEND_FRACTION, ClikLog, TrapezoidalLine, run_clik
-from taskqp.solvers.damping.strategies import make_damping
 from taskqp.errors import TaskqpError
+from taskqp.solvers.damping.strategies import make_damping
 from taskqp.tools.registry import Experiment, Option, RunContext
 
 X_D1 = np.array([2.5, 0.0, 0.4])
@@ -80,7 +80,9 @@ def selected(option: str) -> list[str]:
     names = [name.strip() for name in option.split(",") if name.strip()]
     unknown = [name for name in names if name not in STRATEGIES]
     if unknown or not names:
-        raise TaskqpError(f"--strategies: unknown {unknown or option!r}; choose from all, {', '.join(STRATEGIES)}")
+        raise TaskqpError(
+            f"--strategies: unknown {unknown or option!r}; choose from all, {', '.join(STRATEGIES)}"
+        )
     return names
 
 
@@ -137,7 +139,15 @@ def differences(rows: list[dict]) -> list[dict]:
             continue
         for metric, expected in zip(METRICS, thesis):
             if expected != "-" and row[metric] != expected:
-                cells.append({"algorithm": row["algorithm"], "case": row["case"], "metric": metric, "measured": row[metric], "thesis": expected})
+                cells.append(
+                    {
+                        "algorithm": row["algorithm"],
+                        "case": row["case"],
+                        "metric": metric,
+                        "measured": row[metric],
+                        "thesis": expected,
+                    }
+                )
     return cells
 
 
@@ -153,11 +163,20 @@ def table_text(rows: list[dict]) -> str:
 
 
 def _run(robot: robots.UVMS, scenario: Scenario, name: str, options: dict) -> ClikLog:
-    line = TrapezoidalLine(robot.frame_pose(robot.state(q=scenario.q0))[0], scenario.target, options["duration"])
+    line = TrapezoidalLine(
+        robot.frame_pose(robot.state(q=scenario.q0))[0], scenario.target, options["duration"]
+    )
     strategy = make_damping(name, **STRATEGIES[name][1])
     return run_clik(
-        robot, scenario.q0, line, strategy, dt=options["dt"], duration=options["duration"], gain=options["gain"],
-        max_norm=scenario.max_norm, max_abs=robot.arm.velocity_limits,
+        robot,
+        scenario.q0,
+        line,
+        strategy,
+        dt=options["dt"],
+        duration=options["duration"],
+        gain=options["gain"],
+        max_norm=scenario.max_norm,
+        max_abs=robot.arm.velocity_limits,
     )
 
 
@@ -179,27 +198,50 @@ def run(ctx: RunContext) -> dict:
     figures = []
     for index, name in enumerate(names, start=1):
         label = STRATEGIES[name][0]
-        logs = {key: references[key] if name == REFERENCE else _run(robot, s, name, opts) for key, s in settings.items()}
+        logs = {
+            key: references[key] if name == REFERENCE else _run(robot, s, name, opts)
+            for key, s in settings.items()
+        }
         measured = {
-            key: evaluate(log, max_norm=settings[key].max_norm, max_abs=limits, per_joint=name == "per-joint", centre=centre, reach=reach,
-                          reference_excess_rms=reference_rms[key])
+            key: evaluate(
+                log,
+                max_norm=settings[key].max_norm,
+                max_abs=limits,
+                per_joint=name == "per-joint",
+                centre=centre,
+                reach=reach,
+                reference_excess_rms=reference_rms[key],
+            )
             for key, log in logs.items()
         }
         metrics[name] = {key: m.as_dict() for key, m in measured.items()}
-        independence[name] = all(measured[key].chattering_free and measured[key].saturates_exactly for key in ("iv_x_d1", "iv_x_d2"))
+        independence[name] = all(
+            measured[key].chattering_free and measured[key].saturates_exactly
+            for key in ("iv_x_d1", "iv_x_d2")
+        )
         independence_logs[label] = (logs["iv_x_d1"], logs["iv_x_d2"])
         if opts["figures"]:
             for case in (1, 2):
                 path = ctx.out_dir / f"{name}-case{case}.png"
-                dls_figures.run_figure(logs[f"case{case}"], path, title=f"{label}, case {case}", max_norm=opts["max_norm"], max_abs=limits)
+                dls_figures.run_figure(
+                    logs[f"case{case}"],
+                    path,
+                    title=f"{label}, case {case}",
+                    max_norm=opts["max_norm"],
+                    max_abs=limits,
+                )
                 figures.append(path.name)
         ctx.progress((index + 1) * len(settings), total, "dls-comparison")
     if opts["figures"]:
         path = ctx.out_dir / "independence.png"
-        dls_figures.independence_figure(independence_logs, path, max_norm=IV_MAX_NORM, labels=("x_d1", "x_d2"))
+        dls_figures.independence_figure(
+            independence_logs, path, max_norm=IV_MAX_NORM, labels=("x_d1", "x_d2")
+        )
         figures.append(path.name)
 
-    rows = table_rows({name: {case: metrics[name][f"case{case}"] for case in (1, 2)} for name in names}, independence)
+    rows = table_rows(
+        {name: {case: metrics[name][f"case{case}"] for case in (1, 2)} for name in names}, independence
+    )
     return {
         "robot": {"arm": robot.arm.name, "reach_m": reach, "shoulder_m": centre, "velocity_limits": limits},
         "protocol": {

@@ -21,7 +21,13 @@ def run_figure(log: ClikLog, path: Path, *, title: str, max_norm: float, max_abs
     a.set_title(title)
     b.plot(log.t, log.qdot_norm, label="||qdot||")
     b.axhline(max_norm, color="k", ls="--", lw=0.8, label="||qdot||_max")
-    b.plot(log.t, np.max(np.abs(log.qdot) / max_abs, axis=1) * max_norm, lw=0.8, alpha=0.7, label="max_j |qdot_j|/limit_j x ||qdot||_max")
+    b.plot(
+        log.t,
+        np.max(np.abs(log.qdot) / max_abs, axis=1) * max_norm,
+        lw=0.8,
+        alpha=0.7,
+        label="max_j |qdot_j|/limit_j x ||qdot||_max",
+    )
     b.set_ylabel("norm [rad/s]")
     b.legend(fontsize=7, loc="upper right")
     c.plot(log.t, log.damping)
@@ -32,7 +38,9 @@ def run_figure(log: ClikLog, path: Path, *, title: str, max_norm: float, max_abs
     return save(fig, path)
 
 
-def independence_figure(runs: dict[str, tuple[ClikLog, ClikLog]], path: Path, *, max_norm: float, labels: tuple[str, str]) -> Path:
+def independence_figure(
+    runs: dict[str, tuple[ClikLog, ClikLog]], path: Path, *, max_norm: float, labels: tuple[str, str]
+) -> Path:
     """Metric IV, as Fig. 4.11: per strategy, ||qdot|| and lambda on the two targets."""
     fig, axes = new_figure(len(runs), 2, size=(10.0, 2.0 + 1.8 * len(runs)))
     for row, (name, pair) in enumerate(runs.items()):

@@ -106,7 +106,12 @@ class RunMetrics:
 
     def as_dict(self) -> dict:
         values = {name: getattr(self, name) for name in self.__dataclass_fields__}
-        return {**values, "I": yes_no(self.chattering_free), "II": yes_no(self.precise), "III": yes_no(self.saturates_exactly)}
+        return {
+            **values,
+            "I": yes_no(self.chattering_free),
+            "II": yes_no(self.precise),
+            "III": yes_no(self.saturates_exactly),
+        }
 
 
 def excess_error(log: ClikLog, centre: np.ndarray, reach: float) -> np.ndarray:

@@ -14,8 +14,8 @@ import numpy as np
 
 import robots
 from robots.validation import as_scalar, as_vector
-from taskqp.solvers.damping.base import DampingInput, DampingStrategy
 from taskqp.errors import TaskqpError
+from taskqp.solvers.damping.base import DampingInput, DampingStrategy
 from taskqp.trajectories import Segment
 from tasks import EndEffectorPosition
 
@@ -33,7 +33,12 @@ class TrapezoidalLine(Segment):
         blend = as_scalar(blend_fraction, "TrapezoidalLine blend_fraction", positive=True)
         if blend > 0.5:
             raise TaskqpError(f"TrapezoidalLine blend_fraction must be in (0, 0.5], got {blend}")
-        super().__init__(as_vector(start, 3, "TrapezoidalLine start"), as_vector(goal, 3, "TrapezoidalLine goal"), duration, accel_fraction=blend)
+        super().__init__(
+            as_vector(start, 3, "TrapezoidalLine start"),
+            as_vector(goal, 3, "TrapezoidalLine goal"),
+            duration,
+            accel_fraction=blend,
+        )
 
 
 @dataclass(frozen=True)
@@ -88,7 +93,9 @@ def run_clik(
         x[k] = task.value(state)
         x_d[k] = target(t[k])[0]
         U, s, Vt = np.linalg.svd(task.jacobian(state), full_matrices=False)
-        result = strategy.solve(DampingInput(U, s, Vt, task.reference_rate(state, t[k]), max_norm=max_norm, max_abs=limits))
+        result = strategy.solve(
+            DampingInput(U, s, Vt, task.reference_rate(state, t[k]), max_norm=max_norm, max_abs=limits)
+        )
         qdot[k], damping[k], s_min[k], iterations[k] = result.step, result.damping, s[-1], result.iterations
         state = robot.integrate(state, result.step, dt)
     return ClikLog(t, x, x_d, qdot, damping, s_min, iterations)

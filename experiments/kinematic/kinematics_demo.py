@@ -21,7 +21,9 @@ VEHICLE_WEIGHT = 10.0
 
 def default_uvms() -> robots.UVMS:
     """BlueROV2-Heavy-sized body with the Jaco2 hanging below its hull (z down in NED)."""
-    return robots.UVMS(robots.arms.jaco2_7dof_spherical(), mount=robots.mount_from([0.2, 0.0, 0.15], [np.pi, 0.0, 0.0]))
+    return robots.UVMS(
+        robots.arms.jaco2_7dof_spherical(), mount=robots.mount_from([0.2, 0.0, 0.15], [np.pi, 0.0, 0.0])
+    )
 
 
 def run(ctx: RunContext) -> dict:
@@ -63,7 +65,10 @@ def run(ctx: RunContext) -> dict:
     settled = t > 1.0
     return {
         "robot": repr(robot),
-        "position_error_m": {"rms_after_1s": float(np.sqrt(np.mean(err_log[settled] ** 2))), "max_after_1s": float(err_log[settled].max())},
+        "position_error_m": {
+            "rms_after_1s": float(np.sqrt(np.mean(err_log[settled] ** 2))),
+            "max_after_1s": float(err_log[settled].max()),
+        },
         "vehicle_displacement_m": float(np.linalg.norm(state.position)),
         "final_state": {"position": state.position, "rpy": state.rpy, "q": state.q},
     }
@@ -71,7 +76,10 @@ def run(ctx: RunContext) -> dict:
 
 EXPERIMENT = Experiment(
     name="kinematics-demo",
-    description="13-DOF UVMS tracks an end-effector circle by weighted resolved-rate CLIK (public kinematics API end to end)",
+    description=(
+        "13-DOF UVMS tracks an end-effector circle by weighted resolved-rate CLIK (public "
+        "kinematics API end to end)"
+    ),
     run=run,
     options=(
         Option("duration", float, 10.0, "trajectory duration [s]"),

@@ -62,7 +62,13 @@ class Scene:
     seabed_depth: float | None
 
     def describe(self) -> dict:
-        return {"index": self.index, "robot": self.robot, "reachable": self.reachable, "start_outside": self.start_outside, "obstacles": len(self.obstacles)}
+        return {
+            "index": self.index,
+            "robot": self.robot,
+            "reachable": self.reachable,
+            "start_outside": self.start_outside,
+            "obstacles": len(self.obstacles),
+        }
 
 
 def make_robot(kind: str) -> robots.UVMS:
@@ -102,7 +108,11 @@ def make_scene(index: int, seed: int) -> Scene:
         gap = safety[j][1] - physical[j][1]  # negative: the physical limit lies beyond the safety one
         q0[j] = safety[j][1] + rng.uniform(0.2, 0.8) * -gap
     position0 = (0.0, 0.0, VEHICLE_DEPTH) if kind == "uvms" else (0.0, 0.0, 0.0)
-    rpy0 = (float(rng.uniform(-0.15, 0.15)), float(rng.uniform(-0.15, 0.15)), float(rng.uniform(-np.pi, np.pi))) if kind == "uvms" else (0.0, 0.0, 0.0)
+    rpy0 = (
+        (float(rng.uniform(-0.15, 0.15)), float(rng.uniform(-0.15, 0.15)), float(rng.uniform(-np.pi, np.pi)))
+        if kind == "uvms"
+        else (0.0, 0.0, 0.0)
+    )
     seabed = VEHICLE_DEPTH + float(rng.uniform(*ALTITUDE_RANGE)) if kind == "uvms" else None
     start = _state(robot, q0, position0, rpy0)
 
@@ -166,19 +176,37 @@ def build_hierarchy(scene: Scene, robot: robots.UVMS) -> Hierarchy:
     safety_level: list = []
     for j, ((p_lo, p_hi), (s_lo, s_hi)) in enumerate(zip(scene.physical, scene.safety)):
         safety_level.append(
-            tasks.JointLimit(robot, j, s_lo, s_hi, activation_margin=ACTIVATION_MARGIN, lower_physical=p_lo, upper_physical=p_hi)
+            tasks.JointLimit(
+                robot,
+                j,
+                s_lo,
+                s_hi,
+                activation_margin=ACTIVATION_MARGIN,
+                lower_physical=p_lo,
+                upper_physical=p_hi,
+            )
         )
     if robot.floating:
-        safety_level.append(tasks.MinimumAltitude(robot, tasks.FlatSeabed(scene.seabed_depth), MINIMUM_ALTITUDE))
+        safety_level.append(
+            tasks.MinimumAltitude(robot, tasks.FlatSeabed(scene.seabed_depth), MINIMUM_ALTITUDE)
+        )
     levels = [safety_level]
     distances = []
     for k, (centre, radius) in enumerate(scene.obstacles):
         obstacle = tasks.Obstacle(centre, radius, name=f"obstacle{k}")
         for frame in WATCHED_FRAMES:
-            distances.append(tasks.ObstacleDistance(robot, obstacle, frame, minimum=CLEARANCE, activation_margin=OBSTACLE_ACTIVATION_MARGIN))
+            distances.append(
+                tasks.ObstacleDistance(
+                    robot, obstacle, frame, minimum=CLEARANCE, activation_margin=OBSTACLE_ACTIVATION_MARGIN
+                )
+            )
     if distances:
         levels.append(distances)
-    levels.append(tasks.EndEffectorPose(robot, (np.array(scene.target_position), np.array(scene.target_quaternion)), gain=EE_GAIN))
+    levels.append(
+        tasks.EndEffectorPose(
+            robot, (np.array(scene.target_position), np.array(scene.target_quaternion)), gain=EE_GAIN
+        )
+    )
     if robot.floating:
         levels.append(tasks.VehicleAttitude(robot))
     return Hierarchy(levels)

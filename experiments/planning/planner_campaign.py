@@ -17,13 +17,22 @@ that stays collision-free but never reaches the goal.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, asdict, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from experiments.plotting import new_figure, save
 from experiments.planning.planner_scenes import jaco2, random_problem
-from taskqp.planning import SUITES, IKCheckConfig, LoopConfig, PlannerConfig, ScriptedPerception, TaskSuite, run_combined, run_stpik_alone
+from experiments.plotting import new_figure, save
+from taskqp.planning import (
+    SUITES,
+    IKCheckConfig,
+    LoopConfig,
+    PlannerConfig,
+    ScriptedPerception,
+    TaskSuite,
+    run_combined,
+    run_stpik_alone,
+)
 from taskqp.planning.margins import clearance_history, joint_range_ok, reached
 from taskqp.planning.suite import JACO2_POINTS
 from taskqp.planning.trajectory import TrapezoidalProfile
@@ -57,10 +66,14 @@ class SceneOutcome:
 
 
 def _verdict(robot, log, perception, goal, contact: float) -> str:
-    """"success", "collision" (a watched point within ``contact`` of an obstacle, below the
+    """ "success", "collision" (a watched point within ``contact`` of an obstacle, below the
     table, or a joint out of range) or "stuck" (safe but the goal not reached)."""
     obstacles, walls = clearance_history(robot, log, perception, WATCHED)
-    if np.nanmin(obstacles, initial=np.inf) < contact or np.nanmin(walls, initial=np.inf) < 0.0 or not joint_range_ok(robot, log):
+    if (
+        np.nanmin(obstacles, initial=np.inf) < contact
+        or np.nanmin(walls, initial=np.inf) < 0.0
+        or not joint_range_ok(robot, log)
+    ):
         return "collision"
     return "success" if reached(log, goal, GOAL_TOLERANCE) is not None else "stuck"
 
@@ -77,14 +90,42 @@ def run_scene(index: int, seed: int, ik_dt: float) -> SceneOutcome:
     config = PlannerConfig(ik_check=replace(IKCheckConfig(), dt=ik_dt))
     start = robot.frame_pose(robot.state(q=q0))[0]
     straight = TrapezoidalProfile(float(np.linalg.norm(goal - start))).duration
-    combined = run_combined(robot, suite, perception, q0, goal, planner_config=config, background=False, seed=1 + 100 * index, loop_config=LoopConfig(duration=None))
+    combined = run_combined(
+        robot,
+        suite,
+        perception,
+        q0,
+        goal,
+        planner_config=config,
+        background=False,
+        seed=1 + 100 * index,
+        loop_config=LoopConfig(duration=None),
+    )
     initial = combined.initial
     checks = sum(1 for a in initial.attempts if a.ik_reason is not None)
     verdict = _verdict(robot, combined.log, perception, goal, contact) if initial.ok else "no plan"
-    alone_log, _ = run_stpik_alone(robot, suite, perception, q0, goal, max(straight, combined.log.t[-1] if combined.log is not None else 0.0) + SETTLE_S)
+    alone_log, _ = run_stpik_alone(
+        robot,
+        suite,
+        perception,
+        q0,
+        goal,
+        max(straight, combined.log.t[-1] if combined.log is not None else 0.0) + SETTLE_S,
+    )
     return SceneOutcome(
-        index, suite_name, trap, len(scene.obstacles), float(np.linalg.norm(goal - start)), initial.ok, initial.planning_time_s,
-        len(initial.attempts), checks, initial.ik_failures, verdict, _verdict(robot, alone_log, perception, goal, contact), initial.report,
+        index,
+        suite_name,
+        trap,
+        len(scene.obstacles),
+        float(np.linalg.norm(goal - start)),
+        initial.ok,
+        initial.planning_time_s,
+        len(initial.attempts),
+        checks,
+        initial.ik_failures,
+        verdict,
+        _verdict(robot, alone_log, perception, goal, contact),
+        initial.report,
     )
 
 
@@ -115,12 +156,22 @@ def summarise(outcomes: list[SceneOutcome]) -> dict:
         "success_rate": table["all"]["combined_success"],
         "stpik_alone_success_rate": table["all"]["stpik_alone_success"],
         "advantage_points": 100 * (table["all"]["combined_success"] - table["all"]["stpik_alone_success"]),
-        "planning_time_ms": {"median": float(np.median(times)) if times.size else None, "p90": float(np.percentile(times, 90)) if times.size else None, "mean": float(times.mean()) if times.size else None},
+        "planning_time_ms": {
+            "median": float(np.median(times)) if times.size else None,
+            "p90": float(np.percentile(times, 90)) if times.size else None,
+            "mean": float(times.mean()) if times.size else None,
+        },
         "plan_found_rate": _rate(o.planned for o in outcomes),
         "ik_check_failure_rate": sum(o.ik_failures for o in outcomes) / checks if checks else None,
         "local_minima_stpik_alone": sum(o.alone == "stuck" for o in outcomes),
-        "local_minima_solved_by_combined": sum(o.alone == "stuck" and o.combined == "success" for o in outcomes),
-        "trap_scenes": {"count": len(traps), "combined_success": _rate(o.combined == "success" for o in traps), "stpik_alone_success": _rate(o.alone == "success" for o in traps)},
+        "local_minima_solved_by_combined": sum(
+            o.alone == "stuck" and o.combined == "success" for o in outcomes
+        ),
+        "trap_scenes": {
+            "count": len(traps),
+            "combined_success": _rate(o.combined == "success" for o in traps),
+            "stpik_alone_success": _rate(o.alone == "success" for o in traps),
+        },
         "by_suite": table,
         "outcomes": [asdict(o) for o in outcomes],
     }
@@ -130,7 +181,10 @@ def _figures(summary: dict, outcomes: list[SceneOutcome], ctx: RunContext) -> No
     fig, axes = new_figure(1, 2, size=(11, 4), sharex=False)
     names = [n for n in summary["by_suite"] if n != "all"] + ["all"]
     x = np.arange(len(names))
-    for offset, key, label in ((-0.2, "combined_success", "combined planner"), (0.2, "stpik_alone_success", "STPIK alone")):
+    for offset, key, label in (
+        (-0.2, "combined_success", "combined planner"),
+        (0.2, "stpik_alone_success", "STPIK alone"),
+    ):
         axes[0, 0].bar(x + offset, [100 * summary["by_suite"][n][key] for n in names], width=0.4, label=label)
     axes[0, 0].set_xticks(x, names, fontsize=7, rotation=15)
     axes[0, 0].set_ylabel("success [%]")
@@ -149,7 +203,12 @@ def _scene(args: tuple[int, int, float]) -> SceneOutcome:
 
 
 def run(ctx: RunContext) -> dict:
-    count, seed, workers, ik_dt = ctx.options["scenes"], ctx.options["seed"], ctx.options["workers"], ctx.options["ik_dt"]
+    count, seed, workers, ik_dt = (
+        ctx.options["scenes"],
+        ctx.options["seed"],
+        ctx.options["workers"],
+        ctx.options["ik_dt"],
+    )
     outcomes: list[SceneOutcome] = run_campaign(
         _scene,
         [(index, seed, ik_dt) for index in range(count)],
@@ -166,13 +225,23 @@ def run(ctx: RunContext) -> dict:
 
 EXPERIMENT = Experiment(
     name="planner-campaign",
-    description="seeded random scenes: combined global + local planner vs STPIK alone (success, planning time, IK-check failures, local minima)",
+    description=(
+        "seeded random scenes: combined global + local planner vs STPIK alone (success, planning "
+        "time, IK-check failures, local minima)"
+    ),
     run=run,
     options=(
         Option("scenes", int, 100, "number of random scenes"),
         Option("seed", int, 0, "campaign seed (scene i uses (seed, i))"),
-        Option("workers", int, 2, "processes (each scene is seeded on its own, so results do not depend on this)"),
+        Option(
+            "workers", int, 2, "processes (each scene is seeded on its own, so results do not depend on this)"
+        ),
         Option("ik_dt", float, 0.1, "IK-check simulation step [s]"),
-        Option("scheduler", str, "", "Dask scheduler address (e.g. tcp://host:8786) to run the scenes on a cluster"),
+        Option(
+            "scheduler",
+            str,
+            "",
+            "Dask scheduler address (e.g. tcp://host:8786) to run the scenes on a cluster",
+        ),
     ),
 )

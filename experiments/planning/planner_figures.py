@@ -6,13 +6,16 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-
 from matplotlib.patches import Circle
 
 from experiments.plotting import new_figure, save
 from taskqp.planning import RunResult
 
-_THRESHOLDS = (("lower_physical", "black", "-"), ("lower_safety", "tab:red", "--"), ("lower_activation", "tab:orange", ":"))
+_THRESHOLDS = (
+    ("lower_physical", "black", "-"),
+    ("lower_safety", "tab:red", "--"),
+    ("lower_activation", "tab:orange", ":"),
+)
 
 
 def _mark_handovers(ax, result: RunResult) -> None:
@@ -28,14 +31,18 @@ def _distance_panel(ax, result: RunResult, tasks: dict, title: str) -> None:
         thresholds = task.thresholds
     if thresholds is not None:
         for key, color, style in _THRESHOLDS:
-            ax.axhline(getattr(thresholds, key), color=color, linestyle=style, linewidth=1.0, label=key.split("_")[1])
+            ax.axhline(
+                getattr(thresholds, key), color=color, linestyle=style, linewidth=1.0, label=key.split("_")[1]
+            )
     _mark_handovers(ax, result)
     ax.set_title(title, fontsize=9)
     ax.set_ylabel("distance [m]")
     ax.legend(fontsize=7, ncol=3)
 
 
-def obstacle_distances(result: RunResult, points: tuple[tuple[str, str], ...], path: Path, title: str) -> Path:
+def obstacle_distances(
+    result: RunResult, points: tuple[tuple[str, str], ...], path: Path, title: str
+) -> Path:
     """One panel per watched point: its clearance from every obstacle, with the thresholds
     (Fig. 5.5 end-effector and wrist, Fig. 5.6a elbow); vertical lines mark hand-overs (green
     re-plans, grey optimisations)."""
@@ -64,7 +71,9 @@ def joints_and_self_hits(result: RunResult, path: Path) -> Path:
     axes[0, 0].legend(fontsize=7, ncol=3)
     for ax, other, label in ((axes[1, 0], "joint2", "2nd"), (axes[2, 0], "joint3", "3rd")):
         group = {f"{a} - {b}": task for (a, b), task in tasks.self_hit.items() if b == other}
-        _distance_panel(ax, result, group, f"self-hit: end-effector and wrist distances from the {label} joint")
+        _distance_panel(
+            ax, result, group, f"self-hit: end-effector and wrist distances from the {label} joint"
+        )
     axes[-1, 0].set_xlabel("t [s]")
     return save(fig, path)
 
@@ -76,7 +85,14 @@ def paths(result: RunResult, obstacles, path: Path) -> Path:
     executed = result.log.values["ee_position"]
     for ax, (i, j, names) in zip(axes[0], ((0, 1, "xy"), (0, 2, "xz"))):
         for k, trajectory in enumerate(result.trajectories):
-            ax.plot(trajectory.path[:, i], trajectory.path[:, j], color="tab:blue" if k == 0 else "tab:gray", linewidth=1.4 if k == 0 else 0.7, alpha=1.0 if k == 0 else 0.6, label="initial plan" if k == 0 else ("re-plans" if k == 1 else None))
+            ax.plot(
+                trajectory.path[:, i],
+                trajectory.path[:, j],
+                color="tab:blue" if k == 0 else "tab:gray",
+                linewidth=1.4 if k == 0 else 0.7,
+                alpha=1.0 if k == 0 else 0.6,
+                label="initial plan" if k == 0 else ("re-plans" if k == 1 else None),
+            )
         ax.plot(executed[:, i], executed[:, j], color="tab:red", linewidth=1.2, label="executed")
         for obstacle in obstacles:
             size = getattr(obstacle, "radius", None)

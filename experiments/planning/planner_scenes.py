@@ -11,7 +11,16 @@ from __future__ import annotations
 import numpy as np
 
 import robots
-from taskqp.planning import Box, ObstacleTrack, Plane, Scene, ScriptedPerception, Sphere, Trajectory, Workspace
+from taskqp.planning import (
+    Box,
+    ObstacleTrack,
+    Plane,
+    Scene,
+    ScriptedPerception,
+    Sphere,
+    Trajectory,
+    Workspace,
+)
 
 #: Elbow-up pose facing +x (q1 = -90°): shoulder tilted forward, elbow bent, wrist down.
 READY_POSE = np.array([-np.pi / 2, -0.4, 0.0, 2.0, 0.0, 0.6, 0.0])
@@ -48,18 +57,34 @@ def jaco2_scene(robot: robots.UVMS) -> tuple[np.ndarray, np.ndarray, Scene]:
     return q0, goal, Scene(WORKSPACE, static, (TABLE,))
 
 
-def moved_onto(trajectory: Trajectory, name: str, fraction: float, *, radius: float = 0.06, offset=(0.3, 0.0, 0.15), start_position=None, speed: float = 0.1, lead: float = 3.0, appears_at: float = 0.0, earliest: float = 1.0) -> ObstacleTrack:
+def moved_onto(
+    trajectory: Trajectory,
+    name: str,
+    fraction: float,
+    *,
+    radius: float = 0.06,
+    offset=(0.3, 0.0, 0.15),
+    start_position=None,
+    speed: float = 0.1,
+    lead: float = 3.0,
+    appears_at: float = 0.0,
+    earliest: float = 1.0,
+) -> ObstacleTrack:
     """An obstacle moved onto the planned end-effector path (the thesis' experiment: obstacles
     "moved in real-time along the manipulator path"): it moves at ``speed`` [m/s] onto r(t*),
     t* = t0 + fraction * duration, and gets there ``lead`` s before the robot would. It starts
     at ``start_position`` (default: ``offset`` [m] from that point, in front of the arm)."""
     t_star = trajectory.t0 + fraction * trajectory.duration
     target = trajectory(t_star)[0]
-    begin = target + np.asarray(offset, float) if start_position is None else np.asarray(start_position, float)
+    begin = (
+        target + np.asarray(offset, float) if start_position is None else np.asarray(start_position, float)
+    )
     travel = float(np.linalg.norm(target - begin)) / speed
     arrive = max(t_star - lead, appears_at + earliest + travel)
     obstacle = Sphere(name, begin, radius)
-    return ObstacleTrack(obstacle, ((arrive - travel, tuple(begin)), (arrive, tuple(target))), appears_at=appears_at)
+    return ObstacleTrack(
+        obstacle, ((arrive - travel, tuple(begin)), (arrive, tuple(target))), appears_at=appears_at
+    )
 
 
 def jaco2_perception(robot: robots.UVMS, plan) -> tuple[np.ndarray, np.ndarray, ScriptedPerception]:
@@ -95,7 +120,10 @@ def bowl(name: str, centre, opening, *, radius: float = 0.12, ball: float = 0.05
     centres = [np.asarray(centre, float) + radius * axis]
     for theta, count in ((np.radians(35), 6), (np.radians(70), 8)):
         for phi in np.linspace(0.0, 2 * np.pi, count, endpoint=False):
-            centres.append(np.asarray(centre, float) + radius * (np.cos(theta) * axis + np.sin(theta) * (np.cos(phi) * e1 + np.sin(phi) * e2)))
+            centres.append(
+                np.asarray(centre, float)
+                + radius * (np.cos(theta) * axis + np.sin(theta) * (np.cos(phi) * e1 + np.sin(phi) * e2))
+            )
     return tuple(Sphere(f"{name}_{k}", c, ball) for k, c in enumerate(centres))
 
 
@@ -118,8 +146,19 @@ def random_problem(robot: robots.UVMS, rng: np.random.Generator, *, trap_probabi
     positions of perturbed ready poses 0.7-1.2 m apart; 2-5 spheres and boxes, most of them
     near the start-goal segment, and with ``trap_probability`` a bowl across it. Obstacles
     keep clear of the start and goal configurations."""
+
     def pose() -> np.ndarray:
-        q = READY_POSE + np.array([rng.uniform(-1.1, 1.1), rng.normal(0, 0.15), 0.0, rng.normal(0, 0.2), 0.0, rng.normal(0, 0.2), 0.0])
+        q = READY_POSE + np.array(
+            [
+                rng.uniform(-1.1, 1.1),
+                rng.normal(0, 0.15),
+                0.0,
+                rng.normal(0, 0.2),
+                0.0,
+                rng.normal(0, 0.2),
+                0.0,
+            ]
+        )
         return np.clip(q, robot.arm.lower + 0.2, robot.arm.upper - 0.2)
 
     while True:
@@ -138,7 +177,11 @@ def random_problem(robot: robots.UVMS, rng: np.random.Generator, *, trap_probabi
                 centre = start + rng.uniform(0.25, 0.75) * (goal - start) + rng.normal(0, 0.08, 3)
             else:
                 centre = rng.uniform([0.0, -0.7, 0.1], [0.8, 0.7, 0.8])
-            shape = Sphere(f"obstacle{k}", centre, rng.uniform(0.04, 0.08)) if rng.random() < 0.6 else Box(f"obstacle{k}", centre, rng.uniform(0.03, 0.07, 3))
+            shape = (
+                Sphere(f"obstacle{k}", centre, rng.uniform(0.04, 0.08))
+                if rng.random() < 0.6
+                else Box(f"obstacle{k}", centre, rng.uniform(0.03, 0.07, 3))
+            )
             clear = shape.clearance(keep_clear).min() > 0.2 and centre[2] > 0.05
             if clear and all(np.linalg.norm(shape.centre - o.centre) > 0.15 for o in obstacles):
                 obstacles.append(shape)

@@ -47,7 +47,9 @@ class IdealThrusters:
 
     def command(self, tau_c: np.ndarray) -> tuple[np.ndarray, float]:
         u = self.allocator.pseudo_inverse @ tau_c
-        return np.clip(u, -self.max_thrust, self.max_thrust), float(np.count_nonzero(np.abs(u) > self.max_thrust))
+        return np.clip(u, -self.max_thrust, self.max_thrust), float(
+            np.count_nonzero(np.abs(u) > self.max_thrust)
+        )
 
     def wrench(self, state: np.ndarray, u: np.ndarray, nu_r: np.ndarray) -> np.ndarray:
         return self.layout.tcm @ u
@@ -67,10 +69,22 @@ class ThrusterDynamics:
     exp(k2 u_a) factor of Eq. (3.25) (keeping k1). ``k_inf_hat`` defaults to the true K_inf.
     """
 
-    def __init__(self, layout: ThrusterLayout, thruster: YoergerThruster, k_inf_hat: float | None = None, *, current_degradation: bool = True, weights=None) -> None:
+    def __init__(
+        self,
+        layout: ThrusterLayout,
+        thruster: YoergerThruster,
+        k_inf_hat: float | None = None,
+        *,
+        current_degradation: bool = True,
+        weights=None,
+    ) -> None:
         self.layout = layout
         self.thruster = thruster
-        self.k_inf_hat = thruster.steady_state_gain if k_inf_hat is None else as_scalar(k_inf_hat, "k_inf_hat", positive=True)
+        self.k_inf_hat = (
+            thruster.steady_state_gain
+            if k_inf_hat is None
+            else as_scalar(k_inf_hat, "k_inf_hat", positive=True)
+        )
         self.current_degradation = bool(current_degradation)
         self.allocator = Allocator(layout.tcm, thruster.max_thrust, weights)
         self.n_states = layout.count

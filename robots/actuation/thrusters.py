@@ -42,7 +42,9 @@ class ThrusterLayout:
         directions = directions / norms[:, None]
         tcm = np.vstack((directions.T, np.cross(positions, directions).T))
         if np.linalg.matrix_rank(tcm) < 6:
-            raise TaskqpError(f"the thruster layout does not actuate all 6 DOF (TCM rank {np.linalg.matrix_rank(tcm)})")
+            raise TaskqpError(
+                f"the thruster layout does not actuate all 6 DOF (TCM rank {np.linalg.matrix_rank(tcm)})"
+            )
         object.__setattr__(self, "positions", positions)
         object.__setattr__(self, "directions", directions)
         object.__setattr__(self, "tcm", tcm)
@@ -95,7 +97,9 @@ class Allocator:
         tcm = np.asarray(tcm, dtype=float)
         count = tcm.shape[1] if tcm.ndim == 2 else 0
         self.tcm = as_matrix(tcm, (6, count), "tcm")
-        self.limits = np.broadcast_to(as_vector(np.atleast_1d(limits), None, "thrust limits"), (count,)).copy()
+        self.limits = np.broadcast_to(
+            as_vector(np.atleast_1d(limits), None, "thrust limits"), (count,)
+        ).copy()
         if np.any(self.limits <= 0.0):
             raise TaskqpError(f"thrust limits must be > 0, got {self.limits}")
         w = np.ones(count) if weights is None else as_vector(weights, count, "allocation weights")
@@ -163,7 +167,9 @@ def t200(k1: float = 1.0, k2: float = -0.5) -> YoergerThruster:
     v_max = 16.0
     t_max = 30.4
     alpha = 1.0 / (2.0 * 0.076 * n_max)
-    return YoergerThruster(alpha=alpha, beta=alpha * n_max**2 / v_max, c_t=t_max / n_max**2, v_max=v_max, k1=k1, k2=k2)
+    return YoergerThruster(
+        alpha=alpha, beta=alpha * n_max**2 / v_max, c_t=t_max / n_max**2, v_max=v_max, k1=k1, k2=k2
+    )
 
 
 def axial_speeds(layout: ThrusterLayout, nu_r: np.ndarray) -> np.ndarray:
@@ -171,7 +177,9 @@ def axial_speeds(layout: ThrusterLayout, nu_r: np.ndarray) -> np.ndarray:
     return layout.directions @ nu_r[:3]
 
 
-def effective_gains(thruster: YoergerThruster, n: np.ndarray, v: np.ndarray, axial_speed: np.ndarray) -> np.ndarray:
+def effective_gains(
+    thruster: YoergerThruster, n: np.ndarray, v: np.ndarray, axial_speed: np.ndarray
+) -> np.ndarray:
     """K_i of Eq. (3.27): thrust over voltage at this instant [N/V]. Where |v_i| < 1e-9 V the
     ratio is undefined and the quasi-static gain K_inf k1 exp(k2 u_a) is used instead."""
     thrust = thruster.thrust(n, axial_speed)
@@ -180,6 +188,8 @@ def effective_gains(thruster: YoergerThruster, n: np.ndarray, v: np.ndarray, axi
     return np.where(small, quasi_static, thrust / np.where(small, 1.0, v))
 
 
-def equivalent_gain_matrix(tcm: np.ndarray, gains: np.ndarray, k_inf_hat: float, tcm_pinv: np.ndarray) -> np.ndarray:
+def equivalent_gain_matrix(
+    tcm: np.ndarray, gains: np.ndarray, k_inf_hat: float, tcm_pinv: np.ndarray
+) -> np.ndarray:
     """K_eq = B K K_inf_hat^-1 B^dagger of Eq. (3.32): the 6x6 map from tau_c to tau_v (3.30)."""
     return tcm @ np.diag(np.asarray(gains, dtype=float) / k_inf_hat) @ tcm_pinv

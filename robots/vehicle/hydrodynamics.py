@@ -45,7 +45,9 @@ def damping_force(linear: np.ndarray, quadratic: np.ndarray, nu_r: np.ndarray) -
     return (linear + quadratic * np.abs(nu_r)) * nu_r
 
 
-def restoring_force(weight: float, buoyancy: float, r_g: np.ndarray, r_b: np.ndarray, R_IB: np.ndarray) -> np.ndarray:
+def restoring_force(
+    weight: float, buoyancy: float, r_g: np.ndarray, r_b: np.ndarray, R_IB: np.ndarray
+) -> np.ndarray:
     """g(R) of Eq. (3.13) with f_G = R^T [0, 0, W] and f_B = -R^T [0, 0, B] (Eq. 3.12) [N, N m]."""
     z_B = R_IB[2]  # R^T e_z: the inertial vertical in body axes
     f_g = weight * z_B
@@ -53,7 +55,9 @@ def restoring_force(weight: float, buoyancy: float, r_g: np.ndarray, r_b: np.nda
     return -np.concatenate((f_g + f_b, cross(r_g, f_g) + cross(r_b, f_b)))
 
 
-def restoring_force_rpy(weight: float, buoyancy: float, r_g: np.ndarray, r_b: np.ndarray, rpy: np.ndarray) -> np.ndarray:
+def restoring_force_rpy(
+    weight: float, buoyancy: float, r_g: np.ndarray, r_b: np.ndarray, rpy: np.ndarray
+) -> np.ndarray:
     """g(eta2) in roll-pitch-yaw, Eq. (3.14); equal to :func:`restoring_force` (a check)."""
     phi, theta = rpy[0], rpy[1]
     W, B = weight, buoyancy

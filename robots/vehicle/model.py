@@ -11,7 +11,7 @@ the added mass on the relative one; for a current constant in the inertial frame
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
@@ -51,7 +51,9 @@ class VehicleModel:
         self._M_A = vehicle.added_mass
         self._M_inv = vehicle.mass_matrix_inverse
 
-    def acceleration(self, R_IB: np.ndarray, nu: np.ndarray, tau: np.ndarray, current_B: np.ndarray) -> np.ndarray:
+    def acceleration(
+        self, R_IB: np.ndarray, nu: np.ndarray, tau: np.ndarray, current_B: np.ndarray
+    ) -> np.ndarray:
         """nu_dot [m/s^2, rad/s^2] under the wrench tau [N, N m] and the current nu_c1 (body axes) [m/s]."""
         v = self.vehicle
         nu_r = nu.copy()

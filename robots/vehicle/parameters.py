@@ -47,7 +47,11 @@ class VehicleParameters:
         set_ = object.__setattr__
         set_(self, "mass", as_scalar(self.mass, f"{self.name}.mass", positive=True))
         inertia = np.asarray(self.inertia, dtype=float)
-        set_(self, "inertia", as_matrix(np.diag(inertia) if inertia.shape == (3,) else inertia, (3, 3), f"{self.name}.inertia"))
+        set_(
+            self,
+            "inertia",
+            as_matrix(np.diag(inertia) if inertia.shape == (3,) else inertia, (3, 3), f"{self.name}.inertia"),
+        )
         set_(self, "r_g", as_vector(self.r_g, 3, f"{self.name}.r_g"))
         set_(self, "r_b", as_vector(self.r_b, 3, f"{self.name}.r_b"))
         set_(self, "volume", as_scalar(self.volume, f"{self.name}.volume", nonnegative=True))
@@ -95,7 +99,9 @@ class VehicleParameters:
         return np.array([gb[0], gb[1], gb[2], -(self.weight - self.buoyancy)])
 
     def __repr__(self) -> str:
-        return f"VehicleParameters({self.name!r}, m={self.mass:g} kg, W-B={self.weight - self.buoyancy:.3g} N)"
+        return (
+            f"VehicleParameters({self.name!r}, m={self.mass:g} kg, W-B={self.weight - self.buoyancy:.3g} N)"
+        )
 
 
 def bluerov2_heavy() -> VehicleParameters:

@@ -7,7 +7,15 @@ import numpy as np
 from robots.errors import TaskqpError
 from robots.rotations import rpy_to_quaternion
 from robots.validation import as_unit_quaternion, as_vector
-from robots.vehicle.model import QUATERNION, RIGID_STATE_SIZE, TWIST, VehicleModel, quaternion_rate, rk4_step, rotation
+from robots.vehicle.model import (
+    QUATERNION,
+    RIGID_STATE_SIZE,
+    TWIST,
+    VehicleModel,
+    quaternion_rate,
+    rk4_step,
+    rotation,
+)
 from robots.vehicle.parameters import VehicleParameters
 
 
@@ -21,7 +29,9 @@ class Plant:
         self.actuators = actuators
         self.n_states = RIGID_STATE_SIZE + actuators.n_states
 
-    def initial_state(self, position=(0.0, 0.0, 0.0), rpy=None, *, quaternion=None, nu=None, actuator_state=None) -> np.ndarray:
+    def initial_state(
+        self, position=(0.0, 0.0, 0.0), rpy=None, *, quaternion=None, nu=None, actuator_state=None
+    ) -> np.ndarray:
         """Validated state vector; orientation from ``rpy`` or ``quaternion`` (identity by default)."""
         if quaternion is None:
             quaternion = rpy_to_quaternion(np.zeros(3) if rpy is None else rpy)
@@ -29,7 +39,11 @@ class Plant:
             as_vector(position, 3, "position"),
             as_unit_quaternion(quaternion),
             as_vector(np.zeros(6) if nu is None else nu, 6, "nu"),
-            as_vector(np.zeros(self.actuators.n_states) if actuator_state is None else actuator_state, self.actuators.n_states, "actuator_state"),
+            as_vector(
+                np.zeros(self.actuators.n_states) if actuator_state is None else actuator_state,
+                self.actuators.n_states,
+                "actuator_state",
+            ),
         ]
         return np.concatenate(parts)
 
@@ -66,5 +80,7 @@ class Plant:
         Raises TaskqpError when the result is not finite (bad x, u or current, or a step too long)."""
         x_next = rk4_step(lambda y: self.derivative(y, u, current_I), x, dt)
         if not np.all(np.isfinite(x_next)):
-            raise TaskqpError(f"Plant.step gave a non-finite state: check x, u, current_I and dt = {dt!r} for {self.vehicle.name}")
+            raise TaskqpError(
+                f"Plant.step gave a non-finite state: check x, u, current_I and dt = {dt!r} for {self.vehicle.name}"
+            )
         return x_next

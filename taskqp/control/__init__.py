@@ -13,10 +13,10 @@ from taskqp.control.laws import PID, AdaptiveLaw, VelocityPI
 from taskqp.control.regressors import regressor, true_parameters
 
 __all__ = [
+    "PID",
     "AdaptiveLaw",
     "ClosedLoop",
     "CompiledFunction",
-    "PID",
     "Trajectory",
     "VelocityPI",
     "cache_dir",

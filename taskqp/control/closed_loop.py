@@ -17,9 +17,9 @@ import numpy as np
 
 from robots.actuation.actuators import DirectWrench
 from robots.errors import TaskqpError
-from robots.vehicle.plant import Plant
 from robots.validation import as_scalar
 from robots.vehicle.parameters import VehicleParameters
+from robots.vehicle.plant import Plant
 from taskqp.control import symbolic as sx
 from taskqp.control.codegen import AUTO, CompiledFunction, compile_function
 from taskqp.control.laws import REFERENCE_SIZE
@@ -80,7 +80,9 @@ class ClosedLoop:
     def __repr__(self) -> str:
         return f"ClosedLoop({self.vehicle.name}, {self.law!r}, {self.actuators!r}, dt={self.dt:g})"
 
-    def initial_state(self, position=(0.0, 0.0, 0.0), rpy=None, *, quaternion=None, nu=None, law_state=None) -> np.ndarray:
+    def initial_state(
+        self, position=(0.0, 0.0, 0.0), rpy=None, *, quaternion=None, nu=None, law_state=None
+    ) -> np.ndarray:
         plant_state = self.plant.initial_state(position, rpy, quaternion=quaternion, nu=nu)
         z = self.law.initial_state() if law_state is None else np.asarray(law_state, dtype=float)
         if z.shape != (self.law.n_states,):
@@ -88,7 +90,9 @@ class ClosedLoop:
         return np.concatenate((plant_state, z))
 
     # -- numpy ---------------------------------------------------------------------------
-    def step(self, x: np.ndarray, reference: np.ndarray, current_I: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def step(
+        self, x: np.ndarray, reference: np.ndarray, current_I: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(x_next, y) of one sample, in numpy."""
         n = self.n_plant
         out = self.law.step(x[0:3], x[3:7], x[7:13], reference, x[n:], self.dt)
@@ -110,13 +114,24 @@ class ClosedLoop:
             u, saturated = sx.actuator_command(self.actuators, out.tau)
             plant_x = x[0:n]
             tau_v = sx.plant_wrench(self.actuators, plant_x, u, current)
-            plant_next = sx.rk4_step(lambda y: sx.plant_derivative(self.vehicle, self.actuators, y, u, current), plant_x, self.dt)
+            plant_next = sx.rk4_step(
+                lambda y: sx.plant_derivative(self.vehicle, self.actuators, y, u, current), plant_x, self.dt
+            )
             y = ca.vertcat(out.tau, tau_v, out.error, out.s, saturated)
-            self._functions["step"] = ca.Function("taskqp_step", [x, ref, current], [ca.vertcat(plant_next, out.state), y], ["x", "reference", "current"], ["x_next", "y"])
+            self._functions["step"] = ca.Function(
+                "taskqp_step",
+                [x, ref, current],
+                [ca.vertcat(plant_next, out.state), y],
+                ["x", "reference", "current"],
+                ["x_next", "y"],
+            )
         return self._functions["step"]
 
     def batch_function(self, steps: int) -> ca.Function:
-        """``steps`` samples in one call: ``(x0, references (13 x N), currents (3 x N)) -> (X (nx x N), Y (25 x N))``."""
+        """``steps`` samples in one call.
+
+        ``(x0, references (13 x N), currents (3 x N)) -> (X (nx x N), Y (25 x N))``.
+        """
         steps = int(steps)
         if steps < 1:
             raise TaskqpError(f"steps must be >= 1, got {steps}")
@@ -124,7 +139,13 @@ class ClosedLoop:
         x0 = ca.MX.sym("x0", self.n_states)
         refs = ca.MX.sym("references", REFERENCE_SIZE, steps)
         currents = ca.MX.sym("currents", 3, steps)
-        return ca.Function(f"taskqp_steps{steps}", [x0, refs, currents], accumulated(x0, refs, currents), ["x0", "references", "currents"], ["X", "Y"])
+        return ca.Function(
+            f"taskqp_steps{steps}",
+            [x0, refs, currents],
+            accumulated(x0, refs, currents),
+            ["x0", "references", "currents"],
+            ["X", "Y"],
+        )
 
     def compiled(self, steps: int, backend: str = "compiled", *, cache=None) -> CompiledFunction:
         """The batch function compiled to C (cached on disk), or on the VM for ``backend="vm"``."""
@@ -132,7 +153,9 @@ class ClosedLoop:
         if key not in self._functions:
             if backend not in ("compiled", "vm"):
                 raise TaskqpError(f"backend must be one of {BACKENDS}, got {backend!r}")
-            self._functions[key] = compile_function(self.batch_function(steps), cache=cache, compiler=AUTO if backend == "compiled" else None)
+            self._functions[key] = compile_function(
+                self.batch_function(steps), cache=cache, compiler=AUTO if backend == "compiled" else None
+            )
         return self._functions[key]
 
     def step_function(self, backend: str = "compiled", *, cache=None):
@@ -149,14 +172,18 @@ class ClosedLoop:
         return step
 
     # -- simulation ----------------------------------------------------------------------
-    def simulate(self, x0, references, currents, *, backend: str = "compiled", chunk: int = 500, cache=None) -> Trajectory:
+    def simulate(
+        self, x0, references, currents, *, backend: str = "compiled", chunk: int = 500, cache=None
+    ) -> Trajectory:
         """Run len(references) samples from x0. ``currents`` is (3,) or (N, 3) [m/s]."""
         x0 = np.asarray(x0, dtype=float)
         if x0.shape != (self.n_states,) or not np.all(np.isfinite(x0)):
             raise TaskqpError(f"x0 must be a finite vector of length {self.n_states}, got shape {x0.shape}")
         refs = np.asarray(references, dtype=float)
         if refs.ndim != 2 or refs.shape[1] != REFERENCE_SIZE or not np.all(np.isfinite(refs)):
-            raise TaskqpError(f"references must be a finite (N, {REFERENCE_SIZE}) array, got shape {refs.shape}")
+            raise TaskqpError(
+                f"references must be a finite (N, {REFERENCE_SIZE}) array, got shape {refs.shape}"
+            )
         steps = refs.shape[0]
         cur = np.broadcast_to(np.asarray(currents, dtype=float), (steps, 3))
         if not np.all(np.isfinite(cur)):
@@ -174,12 +201,18 @@ class ClosedLoop:
             used = function.backend
             for start in range(0, steps, chunk):
                 stop = min(start + chunk, steps)
-                block_refs = np.vstack((refs[start:stop], np.repeat(refs[stop - 1 : stop], chunk - (stop - start), axis=0)))
-                block_cur = np.vstack((cur[start:stop], np.repeat(cur[stop - 1 : stop], chunk - (stop - start), axis=0)))
+                block_refs = np.vstack(
+                    (refs[start:stop], np.repeat(refs[stop - 1 : stop], chunk - (stop - start), axis=0))
+                )
+                block_cur = np.vstack(
+                    (cur[start:stop], np.repeat(cur[stop - 1 : stop], chunk - (stop - start), axis=0))
+                )
                 Xb, Yb = function(X[start], block_refs.T, block_cur.T)
                 X[start + 1 : stop + 1] = np.asarray(Xb).T[: stop - start]
                 Y[start:stop] = np.asarray(Yb).T[: stop - start]
         if not (np.all(np.isfinite(X)) and np.all(np.isfinite(Y))):
             bad = int(np.argmax(~np.all(np.isfinite(X), axis=1)))
-            raise TaskqpError(f"the closed loop diverged (non-finite state at step {bad}); check gains, dt and limits of {self!r}")
+            raise TaskqpError(
+                f"the closed loop diverged (non-finite state at step {bad}); check gains, dt and limits of {self!r}"
+            )
         return Trajectory(np.arange(steps + 1) * self.dt, X, Y, self.n_plant, used)

@@ -72,7 +72,9 @@ def c_source(function: ca.Function) -> str:
     return generator.dump()
 
 
-def compile_function(function: ca.Function, *, cache: Path | str | None = None, compiler: str | None = AUTO) -> CompiledFunction:
+def compile_function(
+    function: ca.Function, *, cache: Path | str | None = None, compiler: str | None = AUTO
+) -> CompiledFunction:
     """Compile ``function`` (or fetch it from the cache) and load it; the VM when no compiler."""
     if not isinstance(function, ca.Function):
         raise TaskqpError(f"compile_function needs a casadi.Function, got {type(function).__name__}")
@@ -90,7 +92,11 @@ def compile_function(function: ca.Function, *, cache: Path | str | None = None, 
             _build(source, library, cc)
         except (OSError, subprocess.CalledProcessError) as err:
             detail = getattr(err, "stderr", "") or err
-            log.warning("compiling %s failed (%s): using the CasADi virtual machine", function.name(), str(detail)[:500])
+            log.warning(
+                "compiling %s failed (%s): using the CasADi virtual machine",
+                function.name(),
+                str(detail)[:500],
+            )
             return CompiledFunction(function, "vm", digest)
     return CompiledFunction(ca.external(function.name(), str(library)), "compiled", digest, library)
 
@@ -101,6 +107,8 @@ def _build(source: str, library: Path, cc: str) -> None:
         c_file = Path(work) / f"{library.stem}.c"
         c_file.write_text(source)
         built = Path(work) / library.name
-        subprocess.run([cc, *FLAGS, str(c_file), "-o", str(built), "-lm"], check=True, capture_output=True, text=True)
+        subprocess.run(
+            [cc, *FLAGS, str(c_file), "-o", str(built), "-lm"], check=True, capture_output=True, text=True
+        )
         os.replace(built, library)
     log.info("compiled %s", library)

@@ -16,8 +16,8 @@ import casadi as ca
 import numpy as np
 
 from robots.errors import TaskqpError
-from robots.vehicle.hydrodynamics import cross
 from robots.validation import as_scalar, as_vector
+from robots.vehicle.hydrodynamics import cross
 from robots.vehicle.model import rotation
 from taskqp.control import symbolic as sx
 from taskqp.control.regressors import Regressor, regressor
@@ -81,13 +81,30 @@ class AdaptiveLaw:
     Gains are the diagonals of K_s (6) and K_theta (one per parameter).
     """
 
-    def __init__(self, regressor_name: str = "persistent", *, K_s, K_theta, lambda_p: float = 1.0, lambda_o: float = 1.0, velocity_only: bool = False, theta0=None) -> None:
+    def __init__(
+        self,
+        regressor_name: str = "persistent",
+        *,
+        K_s,
+        K_theta,
+        lambda_p: float = 1.0,
+        lambda_o: float = 1.0,
+        velocity_only: bool = False,
+        theta0=None,
+    ) -> None:
         self.regressor: Regressor = regressor(regressor_name)
         self.K_s = _gains(K_s, 6, "K_s", positive=True)
         self.K_theta = _gains(K_theta, self.regressor.size, "K_theta", positive=True)
-        self.lam = np.r_[np.full(3, as_scalar(lambda_p, "lambda_p", positive=True)), np.full(3, as_scalar(lambda_o, "lambda_o", positive=True))]
+        self.lam = np.r_[
+            np.full(3, as_scalar(lambda_p, "lambda_p", positive=True)),
+            np.full(3, as_scalar(lambda_o, "lambda_o", positive=True)),
+        ]
         self.velocity_only = bool(velocity_only)
-        self.theta0 = np.zeros(self.regressor.size) if theta0 is None else as_vector(theta0, self.regressor.size, "theta0")
+        self.theta0 = (
+            np.zeros(self.regressor.size)
+            if theta0 is None
+            else as_vector(theta0, self.regressor.size, "theta0")
+        )
         self._memory = 7 if self.regressor.uses_reference_rate else 0
         self.n_states = self.regressor.size + self._memory
 
@@ -138,7 +155,11 @@ class _ClampedIntegral:
 
     def __init__(self, K_I, integral_limit) -> None:
         self.K_I = _gains(K_I, 6, "K_I", positive=False)
-        self.limit = np.full(6, np.inf) if integral_limit is None else _gains(integral_limit, 6, "integral_limit", positive=True)
+        self.limit = (
+            np.full(6, np.inf)
+            if integral_limit is None
+            else _gains(integral_limit, 6, "integral_limit", positive=True)
+        )
 
     def initial_state(self, integral=None) -> np.ndarray:
         return np.zeros(6) if integral is None else as_vector(integral, 6, "integral wrench")

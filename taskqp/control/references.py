@@ -12,11 +12,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from taskqp.trajectories import trapezoidal_samples
-
 from robots.errors import TaskqpError
-from robots.rotations import euler_rate_matrix_inverse, quaternion_multiply, rpy_to_quaternion, rpy_to_rotation
+from robots.rotations import (
+    euler_rate_matrix_inverse,
+    quaternion_multiply,
+    rpy_to_quaternion,
+    rpy_to_rotation,
+)
 from robots.validation import as_scalar, as_vector
+from taskqp.trajectories import trapezoidal_samples
 
 
 @dataclass(frozen=True)
@@ -42,7 +46,9 @@ def _axis_angle(q: np.ndarray) -> tuple[np.ndarray, float]:
     return q[1:] / norm, 2.0 * np.arctan2(norm, q[0])
 
 
-def pose_references(segments, dt: float, position=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0), accel_fraction: float = 0.25) -> np.ndarray:
+def pose_references(
+    segments, dt: float, position=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0), accel_fraction: float = 0.25
+) -> np.ndarray:
     """(N, 13) reference rows sampled every ``dt`` [s] through the segments, from the given start pose."""
     dt = as_scalar(dt, "dt", positive=True)
     p0 = as_vector(position, 3, "position")
@@ -59,7 +65,9 @@ def pose_references(segments, dt: float, position=(0.0, 0.0, 0.0), rpy=(0.0, 0.0
         block[:, 0:3] = p0 + sigma[:, None] * (p1 - p0)
         half = 0.5 * angle * sigma
         for k in range(steps):
-            block[k, 3:7] = quaternion_multiply(np.concatenate(([np.cos(half[k])], np.sin(half[k]) * axis)), q0)
+            block[k, 3:7] = quaternion_multiply(
+                np.concatenate(([np.cos(half[k])], np.sin(half[k]) * axis)), q0
+            )
         block[:, 7:10] = rate[:, None] * (p1 - p0)
         block[:, 10:13] = (rate * angle)[:, None] * axis
         rows.append(block)
@@ -69,7 +77,9 @@ def pose_references(segments, dt: float, position=(0.0, 0.0, 0.0), rpy=(0.0, 0.0
     return np.vstack(rows)
 
 
-def attitude_excitation(seconds: float, dt: float, amplitude: float, periods=(30.0, 41.0), position=(0.0, 0.0, 0.0)) -> np.ndarray:
+def attitude_excitation(
+    seconds: float, dt: float, amplitude: float, periods=(30.0, 41.0), position=(0.0, 0.0, 0.0)
+) -> np.ndarray:
     """(N, 13) rows holding ``position`` while roll and pitch follow amplitude * sin(2 pi t / period)
     [rad, s], yaw 0: the persistent excitation that makes the parameters of (3.18)/(3.22)
     identifiable (§3.1.2). The angular velocity is R T^-1(eta2) eta2_dot (Eq. 2.12), inertial."""

@@ -7,8 +7,8 @@ the reference twist nu_ref and its rate (the last two used by the full regressor
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import casadi as ca
 import numpy as np
@@ -57,14 +57,23 @@ def _inertial_block(nu: np.ndarray, nu_ref: np.ndarray, nu_ref_dot: np.ndarray) 
 def full(Rt: np.ndarray, nu: np.ndarray, nu_ref: np.ndarray, nu_ref_dot: np.ndarray) -> np.ndarray:
     """Y of Eq. (2.21) for a hull with diagonal M and D, 6x27: Y theta = M nu_ref_dot + C(nu) nu_ref
     + (D + D_n(nu)) nu_ref + g(R) + [R_I^B F; R_I^B M], theta = [M_ii, d_lin, d_quad, Eq. 3.21]."""
-    return np.hstack((_inertial_block(nu, nu_ref, nu_ref_dot), np.diag(nu_ref), np.diag(np.abs(nu) * nu_ref), persistent(Rt)))
+    return np.hstack(
+        (
+            _inertial_block(nu, nu_ref, nu_ref_dot),
+            np.diag(nu_ref),
+            np.diag(np.abs(nu) * nu_ref),
+            persistent(Rt),
+        )
+    )
 
 
 def full_sx(Rt, nu, nu_ref, nu_ref_dot):
     Z = ca.SX.zeros(3, 3)
     S1, S2 = sx.skew(nu_ref[0:3]), sx.skew(nu_ref[3:6])
     D1, D2 = ca.diag(nu[0:3]), ca.diag(nu[3:6])
-    inertial = ca.diag(nu_ref_dot) + ca.vertcat(ca.horzcat(ca.mtimes(S2, D1), Z), ca.horzcat(ca.mtimes(S1, D1), ca.mtimes(S2, D2)))
+    inertial = ca.diag(nu_ref_dot) + ca.vertcat(
+        ca.horzcat(ca.mtimes(S2, D1), Z), ca.horzcat(ca.mtimes(S1, D1), ca.mtimes(S2, D2))
+    )
     return ca.horzcat(inertial, ca.diag(nu_ref), ca.diag(ca.fabs(nu) * nu_ref), persistent_sx(Rt))
 
 
@@ -86,11 +95,16 @@ class Regressor:
 
 REGRESSORS = {
     "persistent": Regressor("persistent", "3.18", PERSISTENT_NAMES, persistent, persistent_sx),
-    "further_reduced": Regressor("further_reduced", "3.22", PERSISTENT_NAMES[:6], further_reduced, further_reduced_sx),
+    "further_reduced": Regressor(
+        "further_reduced", "3.22", PERSISTENT_NAMES[:6], further_reduced, further_reduced_sx
+    ),
     "full": Regressor(
         "full",
         "2.21",
-        tuple(f"M_{a}" for a in _AXES) + tuple(f"Dl_{a}" for a in _AXES) + tuple(f"Dq_{a}" for a in _AXES) + PERSISTENT_NAMES,
+        tuple(f"M_{a}" for a in _AXES)
+        + tuple(f"Dl_{a}" for a in _AXES)
+        + tuple(f"Dq_{a}" for a in _AXES)
+        + PERSISTENT_NAMES,
         full,
         full_sx,
         uses_reference_rate=True,
@@ -106,7 +120,9 @@ def regressor(name: str) -> Regressor:
         raise TaskqpError(f"unknown regressor {name!r}; available: {', '.join(REGRESSORS)}") from None
 
 
-def true_parameters(name: str, vehicle: VehicleParameters, force_I=(0.0, 0.0, 0.0), moment_I=(0.0, 0.0, 0.0)) -> np.ndarray:
+def true_parameters(
+    name: str, vehicle: VehicleParameters, force_I=(0.0, 0.0, 0.0), moment_I=(0.0, 0.0, 0.0)
+) -> np.ndarray:
     """The exact theta of a regressor for a hull (and constant inertial disturbances), e.g. for tests.
 
     The full regressor's inertial part needs diagonal M = M_RB + M_A (r_G = 0, diagonal M_A).
@@ -117,6 +133,8 @@ def true_parameters(name: str, vehicle: VehicleParameters, force_I=(0.0, 0.0, 0.
     if name == "full":
         M = vehicle.mass_matrix
         if np.abs(M - np.diag(np.diag(M))).max() > 1e-12:
-            raise TaskqpError(f"the full regressor needs a diagonal M = M_RB + M_A; {vehicle.name} has off-diagonal terms")
+            raise TaskqpError(
+                f"the full regressor needs a diagonal M = M_RB + M_A; {vehicle.name} has off-diagonal terms"
+            )
         return np.concatenate((np.diag(M), vehicle.linear_damping, vehicle.quadratic_damping, theta))
     return theta[: reg.size]

@@ -17,19 +17,38 @@ from robots.vehicle.parameters import VehicleParameters
 from taskqp.control.laws import PID, AdaptiveLaw
 
 
-def adaptive_law(vehicle: VehicleParameters, *, bandwidth: float = 1.0, regressor: str = "persistent", velocity_only: bool = False, theta0=None) -> AdaptiveLaw:
+def adaptive_law(
+    vehicle: VehicleParameters,
+    *,
+    bandwidth: float = 1.0,
+    regressor: str = "persistent",
+    velocity_only: bool = False,
+    theta0=None,
+) -> AdaptiveLaw:
     """An adaptive law for ``vehicle`` with lambda = bandwidth [rad/s], K_s = 4 bandwidth M_ii and
     adaptation rates k = bandwidth^2 M_ii per axis (per axis: M s^3 + 4 s^2 + 5 s + 1 at
     bandwidth 1, poles -0.25 and -1.9 +- 0.75j). For ``persistent``/``further_reduced`` only."""
     w = as_scalar(bandwidth, "bandwidth", positive=True)
     if regressor not in ("persistent", "further_reduced"):
-        raise TaskqpError(f"adaptive_law tunes the reduced regressors (persistent, further_reduced), not {regressor!r}")
+        raise TaskqpError(
+            f"adaptive_law tunes the reduced regressors (persistent, further_reduced), not {regressor!r}"
+        )
     m = np.diag(vehicle.mass_matrix)
     k = w * w * m
-    rates = np.array([0.5 * k[4], 0.5 * k[3], 0.25 * (k[3] + k[4]), k[0], k[1], k[2], 0.5 * k[3], 0.5 * k[4], k[5]])
+    rates = np.array(
+        [0.5 * k[4], 0.5 * k[3], 0.25 * (k[3] + k[4]), k[0], k[1], k[2], 0.5 * k[3], 0.5 * k[4], k[5]]
+    )
     if regressor == "further_reduced":
         rates = np.r_[k[4], k[3], 0.5 * (k[3] + k[4]), k[0:3]]
-    return AdaptiveLaw(regressor, K_s=4.0 * w * m, K_theta=1.0 / rates, lambda_p=w, lambda_o=w, velocity_only=velocity_only, theta0=theta0)
+    return AdaptiveLaw(
+        regressor,
+        K_s=4.0 * w * m,
+        K_theta=1.0 / rates,
+        lambda_p=w,
+        lambda_o=w,
+        velocity_only=velocity_only,
+        theta0=theta0,
+    )
 
 
 def axis_adaptation_rates(law: AdaptiveLaw) -> np.ndarray:

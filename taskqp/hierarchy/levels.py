@@ -6,11 +6,11 @@ not set-based activation, which the solvers decide each step from the task's val
 
 from __future__ import annotations
 
-from typing import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 
 from robots import UVMS
-from tasks import EqualityTask, SetBasedTask, Task
 from taskqp.errors import TaskqpError
+from tasks import EqualityTask, SetBasedTask, Task
 
 LevelSpec = Task | Sequence[Task]
 
@@ -43,7 +43,9 @@ class Hierarchy:
         names = [t.name for t in self.tasks()] + [t.name for t in tasks]
         duplicates = sorted({n for n in names if names.count(n) > 1})
         if duplicates:
-            raise TaskqpError(f"task names must be unique in a hierarchy; repeated: {', '.join(duplicates)} (pass name=...)")
+            raise TaskqpError(
+                f"task names must be unique in a hierarchy; repeated: {', '.join(duplicates)} (pass name=...)"
+            )
         robots = {id(t.robot) for t in self.tasks()} | {id(t.robot) for t in tasks}
         if len(robots) > 1:
             raise TaskqpError("all tasks of a hierarchy must be built on the same robot")
@@ -133,7 +135,10 @@ class Hierarchy:
         return len(self._levels)
 
     def __repr__(self) -> str:
-        body = "; ".join(", ".join(t.name + ("" if t.name not in self._disabled else " (off)") for t in lvl) for lvl in self._levels)
+        body = "; ".join(
+            ", ".join(t.name + ("" if t.name not in self._disabled else " (off)") for t in lvl)
+            for lvl in self._levels
+        )
         return f"Hierarchy([{body}])"
 
     def _find(self, name: str) -> tuple[int, Task]:

@@ -38,7 +38,11 @@ _LEVEL_KEYS = {"task", "tasks", "name"}
 
 
 def _library() -> dict[str, object]:
-    return {name: getattr(task_library, name) for name in task_library.__all__ if callable(getattr(task_library, name))}
+    return {
+        name: getattr(task_library, name)
+        for name in task_library.__all__
+        if callable(getattr(task_library, name))
+    }
 
 
 def _signature_hint(factory) -> str:
@@ -60,7 +64,11 @@ def _build(spec: dict, robot: UVMS, where: str, library: dict):
     for key, value in spec.items():
         if key in ("type", "enabled"):
             continue
-        kwargs[key] = _build(value, robot, f"{where}.{key}", library) if isinstance(value, dict) and "type" in value else value
+        kwargs[key] = (
+            _build(value, robot, f"{where}.{key}", library)
+            if isinstance(value, dict) and "type" in value
+            else value
+        )
     try:
         parameters = inspect.signature(factory).parameters
         takes_robot = next(iter(parameters), None) == "robot"
@@ -74,7 +82,9 @@ def _build(spec: dict, robot: UVMS, where: str, library: dict):
         raise TaskqpError(f"{where} ({type_name}): {err}") from err
 
 
-def hierarchy_from_dict(document: dict, robot: UVMS, *, source: str = "hierarchy", level_lines: list[int] | None = None) -> Hierarchy:
+def hierarchy_from_dict(
+    document: dict, robot: UVMS, *, source: str = "hierarchy", level_lines: list[int] | None = None
+) -> Hierarchy:
     """Build a :class:`Hierarchy` from the parsed TOML structure (see the module docstring)."""
     unknown = set(document) - {"level", "description"}
     if unknown:
@@ -91,7 +101,9 @@ def hierarchy_from_dict(document: dict, robot: UVMS, *, source: str = "hierarchy
             raise TaskqpError(f"{where}: a level must be a table")
         extra = set(level) - _LEVEL_KEYS
         if extra:
-            raise TaskqpError(f"{where}: unknown key(s) {sorted(extra)}; valid: task (array of tables) or tasks (inline array)")
+            raise TaskqpError(
+                f"{where}: unknown key(s) {sorted(extra)}; valid: task (array of tables) or tasks (inline array)"
+            )
         specs = list(level.get("task", [])) + list(level.get("tasks", []))
         if not specs:
             raise TaskqpError(f"{where}: a level needs at least one task")
@@ -101,7 +113,9 @@ def hierarchy_from_dict(document: dict, robot: UVMS, *, source: str = "hierarchy
             made = made if isinstance(made, list) else [made]
             for task in made:
                 if not isinstance(task, task_library.Task):
-                    raise TaskqpError(f"{where}, task {k + 1}: {spec.get('type')!r} did not build a task (got {type(task).__name__})")
+                    raise TaskqpError(
+                        f"{where}, task {k + 1}: {spec.get('type')!r} did not build a task (got {type(task).__name__})"
+                    )
                 if spec.get("enabled", True) is False:
                     disabled.append(task.name)
             level_tasks.extend(made)
@@ -120,7 +134,9 @@ def load_hierarchy(path: str | Path, robot: UVMS) -> Hierarchy:
         if bundled.is_file():
             path = bundled
         else:
-            raise TaskqpError(f"hierarchy file not found: {path} (bundled ones: {', '.join(bundled_hierarchies())})")
+            raise TaskqpError(
+                f"hierarchy file not found: {path} (bundled ones: {', '.join(bundled_hierarchies())})"
+            )
     text = path.read_text()
     try:
         document = tomllib.loads(text)

@@ -10,23 +10,93 @@ process), :mod:`~.local_loop` (the 100 Hz loop), :mod:`~.evaluation` (independen
 """
 
 from taskqp.planning.background import BackgroundPlanner
-from taskqp.planning.cartesian import CartesianConfig, CartesianPath, CartesianPlanner, KeepOut, path_clearance
+from taskqp.planning.cartesian import (
+    CartesianConfig,
+    CartesianPath,
+    CartesianPlanner,
+    KeepOut,
+    path_clearance,
+)
 from taskqp.planning.global_planner import Attempt, GlobalPlanner, PlannerConfig, PlanResult
 from taskqp.planning.ik_check import IKCheck, IKCheckConfig, IKCheckResult
-from taskqp.planning.local_loop import HandOver, LoopConfig, RunResult, TrajectorySwitch, run_combined, run_stpik_alone
+from taskqp.planning.local_loop import (
+    HandOver,
+    LoopConfig,
+    RunResult,
+    TrajectorySwitch,
+    run_combined,
+    run_stpik_alone,
+)
 from taskqp.planning.perception import ObstacleTrack, ScriptedPerception
-from taskqp.planning.replanning import DeltaTEstimator, Observation, ReplanConfig, Replanner, Reply, Violation, find_violation
+from taskqp.planning.replanning import (
+    DeltaTEstimator,
+    Observation,
+    ReplanConfig,
+    Replanner,
+    Reply,
+    Violation,
+    find_violation,
+)
 from taskqp.planning.scene import Box, Plane, Scene, Sphere, Workspace, densify
-from taskqp.planning.scene_tasks import ObstacleClearance, PointKinematics, RobotPoint, SceneView, SelfClearance, WallClearance
+from taskqp.planning.scene_tasks import (
+    ObstacleClearance,
+    PointKinematics,
+    RobotPoint,
+    SceneView,
+    SelfClearance,
+    WallClearance,
+)
 from taskqp.planning.suite import JACO2_POINTS, SUITES, Limits, SuiteTasks, TaskSuite, build_suite
 from taskqp.planning.trajectory import Trajectory, TrapezoidalProfile, time_parametrise
 
 __all__ = [
-    "Attempt", "BackgroundPlanner", "Box", "CartesianConfig", "CartesianPath", "CartesianPlanner", "DeltaTEstimator",
-    "GlobalPlanner", "HandOver", "IKCheck", "IKCheckConfig", "IKCheckResult", "JACO2_POINTS", "KeepOut", "Limits",
-    "LoopConfig", "ObstacleClearance", "ObstacleTrack", "Observation", "Plane", "PlanResult", "PlannerConfig",
-    "PointKinematics", "ReplanConfig", "Replanner", "Reply", "RobotPoint", "RunResult", "SUITES", "Scene", "SceneView",
-    "ScriptedPerception", "SelfClearance", "Sphere", "SuiteTasks", "TaskSuite", "Trajectory", "TrajectorySwitch",
-    "TrapezoidalProfile", "Violation", "WallClearance", "Workspace", "build_suite", "densify", "find_violation",
-    "path_clearance", "run_combined", "run_stpik_alone", "time_parametrise",
+    "JACO2_POINTS",
+    "SUITES",
+    "Attempt",
+    "BackgroundPlanner",
+    "Box",
+    "CartesianConfig",
+    "CartesianPath",
+    "CartesianPlanner",
+    "DeltaTEstimator",
+    "GlobalPlanner",
+    "HandOver",
+    "IKCheck",
+    "IKCheckConfig",
+    "IKCheckResult",
+    "KeepOut",
+    "Limits",
+    "LoopConfig",
+    "Observation",
+    "ObstacleClearance",
+    "ObstacleTrack",
+    "PlanResult",
+    "Plane",
+    "PlannerConfig",
+    "PointKinematics",
+    "ReplanConfig",
+    "Replanner",
+    "Reply",
+    "RobotPoint",
+    "RunResult",
+    "Scene",
+    "SceneView",
+    "ScriptedPerception",
+    "SelfClearance",
+    "Sphere",
+    "SuiteTasks",
+    "TaskSuite",
+    "Trajectory",
+    "TrajectorySwitch",
+    "TrapezoidalProfile",
+    "Violation",
+    "WallClearance",
+    "Workspace",
+    "build_suite",
+    "densify",
+    "find_violation",
+    "path_clearance",
+    "run_combined",
+    "run_stpik_alone",
+    "time_parametrise",
 ]

@@ -11,10 +11,11 @@ does not within a timeout, so no process outlives its owner.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import queue
 import traceback
-from typing import Callable
+from collections.abc import Callable
 
 from taskqp.errors import TaskqpError
 from taskqp.planning.global_planner import GlobalPlanner, PlannerConfig
@@ -77,13 +78,21 @@ class BackgroundPlanner:
         ctx = mp.get_context(context)
         self._requests = ctx.Queue()
         self._replies = ctx.Queue()
-        args = (robot_factory, suite, planner_config or PlannerConfig(), replan_config or ReplanConfig(), goal, self._requests, self._replies)
+        args = (
+            robot_factory,
+            suite,
+            planner_config or PlannerConfig(),
+            replan_config or ReplanConfig(),
+            goal,
+            self._requests,
+            self._replies,
+        )
         self._initial = initial
         self._process = ctx.Process(target=_serve, args=args, name="taskqp-global-planner", daemon=True)
         self._start_timeout = start_timeout
         self.submitted = 0
 
-    def __enter__(self) -> "BackgroundPlanner":
+    def __enter__(self) -> BackgroundPlanner:
         self.start()
         return self
 
@@ -98,7 +107,9 @@ class BackgroundPlanner:
             first = self._replies.get(timeout=self._start_timeout)
         except queue.Empty:
             self.close()
-            raise TaskqpError(f"the background planner did not start within {self._start_timeout} s") from None
+            raise TaskqpError(
+                f"the background planner did not start within {self._start_timeout} s"
+            ) from None
         if first != "ready":
             self.close()
             raise TaskqpError(f"the background planner failed to start:\n{getattr(first, 'report', first)}")
@@ -132,10 +143,8 @@ class BackgroundPlanner:
         if self._process.pid is None:
             return
         if self._process.is_alive():
-            try:
+            with contextlib.suppress(ValueError, OSError):
                 self._requests.put_nowait(None)
-            except (ValueError, OSError):
-                pass
             self._process.join(CLOSE_TIMEOUT_S)
         if self._process.is_alive():
             self._process.terminate()

@@ -107,7 +107,9 @@ class _Margins:
         return np.minimum(nearest - obstacle_margin, wall - wall_margin)
 
 
-def _end_margins(full: float, check: float, rooms: list[float]) -> tuple[tuple[float, ...], tuple[float, ...]]:
+def _end_margins(
+    full: float, check: float, rooms: list[float]
+) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(planning, check) margins: everywhere, then near each end with the room it has."""
     plan = (full, *(min(full, room - 1e-3) for room in rooms))
     return plan, (check, *(min(check, m - 0.01) for m in plan[1:]))
@@ -141,7 +143,9 @@ def _clearance_function(scene: Scene, keep_out=()):
     return clearance
 
 
-def path_clearance(path, scene: Scene, keep_out=(), step: float = DENSE_STEP) -> tuple[np.ndarray, np.ndarray]:
+def path_clearance(
+    path, scene: Scene, keep_out=(), step: float = DENSE_STEP
+) -> tuple[np.ndarray, np.ndarray]:
     """(obstacle clearance, wall clearance) at every point of ``path`` resampled every ``step``
     [m]: the minimum over obstacles (and keep-out spheres) and over walls, (M,) each."""
     points = densify(path, step)
@@ -170,10 +174,14 @@ class CartesianPlanner:
         workspace = scene.workspace
         for name, p in (("start", start), ("goal", goal)):
             if not bool(workspace.contains(p)):
-                return CartesianPath(False, f"{name} {np.round(p, 3).tolist()} is outside the workspace bounds")
+                return CartesianPath(
+                    False, f"{name} {np.round(p, 3).tolist()} is outside the workspace bounds"
+                )
         rooms = [clearance(*start), clearance(*goal)]
         if min(min(room) for room in rooms) < cfg.min_margin:
-            return CartesianPath(False, f"start or goal closer than {cfg.min_margin} m to an obstacle or wall")
+            return CartesianPath(
+                False, f"start or goal closer than {cfg.min_margin} m to an obstacle or wall"
+            )
         ends = (tuple(start), tuple(goal))
         plan_obstacle, check_obstacle = _end_margins(cfg.margin, cfg.check_margin, [r[0] for r in rooms])
         plan_wall, check_wall = _end_margins(cfg.wall_margin, cfg.wall_check_margin, [r[1] for r in rooms])
@@ -208,7 +216,9 @@ class CartesianPlanner:
         status = setup.solve(cfg.time_limit)
         times["rrt_connect_s"] = time.perf_counter() - begin
         if not setup.haveExactSolutionPath():
-            return CartesianPath(False, f"RRT-Connect found no path in {cfg.time_limit} s ({status})", times=times)
+            return CartesianPath(
+                False, f"RRT-Connect found no path in {cfg.time_limit} s ({status})", times=times
+            )
         path = setup.getSolutionPath()
         raw = self._array(path)
 
@@ -230,7 +240,9 @@ class CartesianPlanner:
         times["smoothing_s"] = time.perf_counter() - begin
         ok = self._clear(smoothed, scene, keep_out, check)
         status = "ok" if ok else "no path kept the clearance after shortcut and smoothing"
-        return CartesianPath(ok, status, raw, shortcut, smoothed, recovered, kept, plan.obstacle[0], check.obstacle[0], times)
+        return CartesianPath(
+            ok, status, raw, shortcut, smoothed, recovered, kept, plan.obstacle[0], check.obstacle[0], times
+        )
 
     @staticmethod
     def _clear(path: np.ndarray, scene, keep_out, margins: _Margins) -> bool:
@@ -238,7 +250,9 @@ class CartesianPlanner:
         nearest, wall = path_clearance(path, scene, keep_out)
         return bool(margins.deficit(densify(path, DENSE_STEP), nearest, wall).min() >= 0.0)
 
-    def _recover(self, path: np.ndarray, reference: np.ndarray, scene, keep_out, margins: _Margins) -> tuple[np.ndarray, int]:
+    def _recover(
+        self, path: np.ndarray, reference: np.ndarray, scene, keep_out, margins: _Margins
+    ) -> tuple[np.ndarray, int]:
         """Re-check each segment of ``path`` densely; where one breaks the clearance, insert the
         state of ``reference`` (an earlier, valid stage) nearest to the worst point, and
         re-check the two halves; after ``max_recoveries`` insertions fall back to ``reference``."""

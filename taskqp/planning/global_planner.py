@@ -109,7 +109,11 @@ class GlobalPlanner:
         begin = time.perf_counter()
         q_start = as_vector(q_start, self.robot.n_joints, "q_start")
         goal = as_vector(goal, 3, "goal")
-        start = self.robot.frame_pose(self.robot.state(q=q_start))[0].copy() if start_position is None else as_vector(start_position, 3, "start_position")
+        start = (
+            self.robot.frame_pose(self.robot.state(q=q_start))[0].copy()
+            if start_position is None
+            else as_vector(start_position, 3, "start_position")
+        )
         attempts: list[Attempt] = []
         keep_out: list[KeepOut] = []
         for k in range(cfg.max_attempts):
@@ -124,7 +128,12 @@ class GlobalPlanner:
                 continue
             stage = time.perf_counter()
             trajectory = time_parametrise(
-                path.smoothed, cruise_speed=cfg.cruise_speed, acceleration=cfg.acceleration, dt=cfg.sampling_time, t0=t0, initial_speed=initial_speed
+                path.smoothed,
+                cruise_speed=cfg.cruise_speed,
+                acceleration=cfg.acceleration,
+                dt=cfg.sampling_time,
+                t0=t0,
+                initial_speed=initial_speed,
             )
             attempt.times["time_law_s"] = time.perf_counter() - stage
             check = self.ik_check.run(trajectory, scene, q_start)
@@ -132,16 +141,32 @@ class GlobalPlanner:
             attempt.ik_reason = check.reason
             if check.ok:
                 trajectory.kind = kind
-                trajectory.plan_t, trajectory.plan_q, trajectory.plan_points = check.plan_t, check.plan_q, check.plan_points
+                trajectory.plan_t, trajectory.plan_q, trajectory.plan_points = (
+                    check.plan_t,
+                    check.plan_q,
+                    check.plan_points,
+                )
                 trajectory.point_names = check.point_names
-                trajectory.info = {"attempts": len(attempts), "raw_vertices": len(path.raw), "recovered_states": path.recovered, "smoothing_kept": path.smoothing_kept}
+                trajectory.info = {
+                    "attempts": len(attempts),
+                    "raw_vertices": len(path.raw),
+                    "recovered_states": path.recovered,
+                    "smoothing_kept": path.smoothing_kept,
+                }
                 return PlanResult(True, trajectory, attempts, time.perf_counter() - begin)
             blocked = self._keep_out(check.failure_position, start, goal)
             if blocked is not None:
                 attempt.keep_out = blocked
                 keep_out.append(blocked)
-        lines = [f"attempt {i + 1} (seed {a.seed}): path {a.path_status}" + (f"; IK-check: {a.ik_reason}" if a.ik_reason else "") for i, a in enumerate(attempts)]
-        report = f"no feasible trajectory to {np.round(goal, 3).tolist()} after {len(attempts)} attempts: " + "; ".join(lines)
+        lines = [
+            f"attempt {i + 1} (seed {a.seed}): path {a.path_status}"
+            + (f"; IK-check: {a.ik_reason}" if a.ik_reason else "")
+            for i, a in enumerate(attempts)
+        ]
+        report = (
+            f"no feasible trajectory to {np.round(goal, 3).tolist()} after {len(attempts)} attempts: "
+            + "; ".join(lines)
+        )
         return PlanResult(False, None, attempts, time.perf_counter() - begin, report)
 
     def _keep_out(self, position, start: np.ndarray, goal: np.ndarray) -> KeepOut | None:

@@ -102,14 +102,20 @@ class IKCheck:
             points_log[k] = built.kinematics.evaluate(state)[0]
             error = report.task_errors[built.ee.name]
             max_error = max(max_error, error if t <= trajectory.end_time else 0.0)
-            failure = self._failure(report.task_errors, safety, margins, allowed, k == 0, state, error, t, trajectory)
+            failure = self._failure(
+                report.task_errors, safety, margins, allowed, k == 0, state, error, t, trajectory
+            )
             if failure is not None:
                 q_log, points_log, times = q_log[: k + 1], points_log[: k + 1], times[: k + 1]
                 break
             state = self.robot.integrate(state, report.zeta, cfg.dt)
         final_error = float(np.linalg.norm(trajectory.goal - self.robot.frame_pose(state)[0]))
         if failure is None and final_error > cfg.goal_tolerance:
-            failure = (f"goal not reached: end-effector {final_error:.3f} m from it after {cfg.settle} s", times[-1], built.ee.name)
+            failure = (
+                f"goal not reached: end-effector {final_error:.3f} m from it after {cfg.settle} s",
+                times[-1],
+                built.ee.name,
+            )
         result = IKCheckResult(
             ok=failure is None,
             reason="ok" if failure is None else failure[0],
@@ -128,7 +134,18 @@ class IKCheck:
         result.time_s = time.perf_counter() - begin
         return result
 
-    def _failure(self, errors: dict, safety: dict, margins: dict, allowed: dict, first: bool, state, ee_error: float, t: float, trajectory: Trajectory):
+    def _failure(
+        self,
+        errors: dict,
+        safety: dict,
+        margins: dict,
+        allowed: dict,
+        first: bool,
+        state,
+        ee_error: float,
+        t: float,
+        trajectory: Trajectory,
+    ):
         """(reason, time, task name) of the first violated constraint at this step, or None.
 
         A task past its safety threshold at the start (a re-plan from a state the local
@@ -147,7 +164,15 @@ class IKCheck:
         outside = np.flatnonzero((state.q < self._lower) | (state.q > self._upper))
         if outside.size:
             j = int(outside[0])
-            return f"joint q{j + 1} = {state.q[j]:.3f} rad beyond its mechanical limit at t = {t:.2f} s", t, f"q{j + 1}"
+            return (
+                f"joint q{j + 1} = {state.q[j]:.3f} rad beyond its mechanical limit at t = {t:.2f} s",
+                t,
+                f"q{j + 1}",
+            )
         if t <= trajectory.end_time and ee_error > cfg.tracking_tolerance:
-            return f"tracking error {ee_error:.3f} m > {cfg.tracking_tolerance} m at t = {t:.2f} s", t, "tracking"
+            return (
+                f"tracking error {ee_error:.3f} m > {cfg.tracking_tolerance} m at t = {t:.2f} s",
+                t,
+                "tracking",
+            )
         return None

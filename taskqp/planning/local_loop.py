@@ -21,9 +21,9 @@ from __future__ import annotations
 
 import gc
 import time
+from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
-from typing import Callable
 
 import numpy as np
 
@@ -115,13 +115,25 @@ class RunResult:
     @property
     def planning_times_s(self) -> list[float]:
         """The initial plan's and every background plan's time [s]."""
-        return [self.initial.planning_time_s] + [r.planning_time_s for r in self.replies if r.planning_time_s > 0]
+        return [self.initial.planning_time_s] + [
+            r.planning_time_s for r in self.replies if r.planning_time_s > 0
+        ]
 
 
 class _Driver:
     """The per-step work of the local loop around the solver (``simulate``'s ``on_step``)."""
 
-    def __init__(self, robot, tasks: SuiteTasks, switch: TrajectorySwitch, perception, goal, config: LoopConfig, planner, result: RunResult) -> None:
+    def __init__(
+        self,
+        robot,
+        tasks: SuiteTasks,
+        switch: TrajectorySwitch,
+        perception,
+        goal,
+        config: LoopConfig,
+        planner,
+        result: RunResult,
+    ) -> None:
         self.robot, self.tasks, self.switch, self.perception = robot, tasks, switch, perception
         self.goal, self.config, self.planner, self.result = np.asarray(goal, float), config, planner, result
         self.delta_t = DeltaTEstimator(floor=config.delta_t_floor)
@@ -147,9 +159,12 @@ class _Driver:
         self.tasks.refresh(state)
         if self.planner is not None:
             self._exchange(t, scene, state)
-        if self.result.goal_reached_at is None and t >= self.switch.current.end_time:
-            if np.linalg.norm(self.robot.frame_pose(state)[0] - self.goal) < self.config.goal_tolerance:
-                self.result.goal_reached_at = t
+        if (
+            self.result.goal_reached_at is None
+            and t >= self.switch.current.end_time
+            and np.linalg.norm(self.robot.frame_pose(state)[0] - self.goal) < self.config.goal_tolerance
+        ):
+            self.result.goal_reached_at = t
 
     def _pace(self, t: float) -> None:
         now = time.perf_counter()
@@ -172,7 +187,9 @@ class _Driver:
             reply = self.planner.wait(self.config.reply_timeout)
             self.result.catch_up_wait_s += time.perf_counter() - begin
             if reply is None:
-                raise TaskqpError(f"the background planner sent no reply within {self.config.reply_timeout} s")
+                raise TaskqpError(
+                    f"the background planner sent no reply within {self.config.reply_timeout} s"
+                )
             self._arrive(reply, t)
         if self.arrived is not None and (not simulated or t >= self._due()):
             self._deliver(self.arrived, t)
@@ -206,13 +223,32 @@ class _Driver:
         trajectory = reply.trajectory
         self.switch.current = trajectory
         self.result.trajectories.append(trajectory)
-        self.result.handovers.append(HandOver(t, reply.switch_time, reply.t_request, reply.kind, trajectory.ident, reply.planning_time_s, late))
+        self.result.handovers.append(
+            HandOver(
+                t,
+                reply.switch_time,
+                reply.t_request,
+                reply.kind,
+                trajectory.ident,
+                reply.planning_time_s,
+                late,
+            )
+        )
         self.pending = None
 
     def _request(self, t: float, scene, state) -> None:
         ee = self.robot.frame_pose(state)[0].copy()
         reached = self.result.goal_reached_at is not None
-        self.outstanding = Observation(self.requests, t, self.delta_t.value, scene, self.switch.current.ident, state.q.copy(), ee, reached)
+        self.outstanding = Observation(
+            self.requests,
+            t,
+            self.delta_t.value,
+            scene,
+            self.switch.current.ident,
+            state.q.copy(),
+            ee,
+            reached,
+        )
         self.requests += 1
         self.last_request = t
         self.planner.submit(self.outstanding)
@@ -240,7 +276,9 @@ def run_combined(
     if loop.clock not in CLOCKS:
         raise TaskqpError(f"clock must be one of {CLOCKS}, got {loop.clock!r}")
     if background and robot_factory is None:
-        raise TaskqpError("the background planner needs robot_factory: a picklable function returning the robot")
+        raise TaskqpError(
+            "the background planner needs robot_factory: a picklable function returning the robot"
+        )
     planner_config = planner_config or PlannerConfig()
     scene0 = perception.scene_at(0.0)
     initial = GlobalPlanner(robot, suite, planner_config).plan(q_start, goal, scene0, seed=seed)
@@ -257,11 +295,20 @@ def run_combined(
     planner = None
     try:
         if background:
-            planner = BackgroundPlanner(robot_factory, suite, goal, trajectory, planner_config=planner_config, replan_config=replan_config)
+            planner = BackgroundPlanner(
+                robot_factory,
+                suite,
+                goal,
+                trajectory,
+                planner_config=planner_config,
+                replan_config=replan_config,
+            )
             planner.start()
         driver = _Driver(robot, tasks, switch, perception, goal, loop, planner, result)
         with _collector_paused():
-            result.log = simulate(solver, state, duration, dt=loop.dt, on_step=driver, progress=progress, label="local loop")
+            result.log = simulate(
+                solver, state, duration, dt=loop.dt, on_step=driver, progress=progress, label="local loop"
+            )
     finally:
         if planner is not None:
             planner.close()
@@ -271,13 +318,24 @@ def run_combined(
     return result
 
 
-def run_stpik_alone(robot: UVMS, suite: TaskSuite, perception: ScriptedPerception, q_start, goal, duration: float, *, dt: float = 0.01) -> tuple[SimulationLog, SuiteTasks]:
+def run_stpik_alone(
+    robot: UVMS,
+    suite: TaskSuite,
+    perception: ScriptedPerception,
+    q_start,
+    goal,
+    duration: float,
+    *,
+    dt: float = 0.01,
+) -> tuple[SimulationLog, SuiteTasks]:
     """The local planner without a global one (the baseline of §5.1): the same hierarchy
     tracking the straight segment to the goal with the same time law."""
     state = robot.state(q=q_start)
     start = robot.frame_pose(state)[0].copy()
     reference = time_parametrise(np.array([start, np.asarray(goal, float)]))
-    tasks = build_suite(robot, suite, perception.scene_at(0.0), reference, obstacle_names=perception.all_obstacle_names)
+    tasks = build_suite(
+        robot, suite, perception.scene_at(0.0), reference, obstacle_names=perception.all_obstacle_names
+    )
 
     def on_step(t: float, s) -> None:
         tasks.set_scene(perception.scene_at(t))

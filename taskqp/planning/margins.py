@@ -38,14 +38,25 @@ def constraint_report(log: SimulationLog, tasks: SuiteTasks, tolerance: float = 
         if th.upper_safety is not None:
             past_physical |= seen & (values > th.upper_physical)
             past_safety = np.maximum(past_safety, np.where(seen, values - th.upper_safety, 0.0))
-        minimum[task.name] = float(np.nanmin(values)) if th.upper_safety is None else [float(np.nanmin(values)), float(np.nanmax(values))]
+        minimum[task.name] = (
+            float(np.nanmin(values))
+            if th.upper_safety is None
+            else [float(np.nanmin(values)), float(np.nanmax(values))]
+        )
         physical_any |= past_physical
         safety_any |= past_safety > tolerance
         deepest = max(deepest, float(past_safety.max()))
-    return {"minimum": minimum, "violations": int(physical_any.sum()), "safety_intrusions": int(safety_any.sum()), "deepest_past_safety": deepest}
+    return {
+        "minimum": minimum,
+        "violations": int(physical_any.sum()),
+        "safety_intrusions": int(safety_any.sum()),
+        "deepest_past_safety": deepest,
+    }
 
 
-def clearance_history(robot: UVMS, log: SimulationLog, perception: ScriptedPerception, points: tuple[RobotPoint, ...]) -> tuple[np.ndarray, np.ndarray]:
+def clearance_history(
+    robot: UVMS, log: SimulationLog, perception: ScriptedPerception, points: tuple[RobotPoint, ...]
+) -> tuple[np.ndarray, np.ndarray]:
     """(obstacles, walls): (T, k) clearances of each watched point from the nearest perceived
     obstacle and from the nearest wall at each logged time, recomputed from the logged joint
     positions (NaN where there is nothing to be near)."""

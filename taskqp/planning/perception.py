@@ -28,7 +28,9 @@ class ObstacleTrack:
     appears_at: float = 0.0
 
     def __post_init__(self) -> None:
-        frames = tuple((float(t), tuple(as_vector(c, 3, f"{self.obstacle.name} keyframe"))) for t, c in self.keyframes)
+        frames = tuple(
+            (float(t), tuple(as_vector(c, 3, f"{self.obstacle.name} keyframe"))) for t, c in self.keyframes
+        )
         times = [t for t, _ in frames]
         if any(b <= a for a, b in zip(times[:-1], times[1:])):
             raise TaskqpError(f"{self.obstacle.name}: keyframe times must increase strictly, got {times}")
@@ -56,7 +58,9 @@ class ScriptedPerception:
         names = [t.obstacle.name for t in self.tracks]
         clash = sorted(set(names) & set(base.obstacle_names) | {n for n in names if names.count(n) > 1})
         if clash:
-            raise TaskqpError(f"obstacle names must be unique across the base scene and the tracks; repeated: {', '.join(clash)}")
+            raise TaskqpError(
+                f"obstacle names must be unique across the base scene and the tracks; repeated: {', '.join(clash)}"
+            )
 
     @property
     def all_obstacle_names(self) -> tuple[str, ...]:
@@ -65,5 +69,7 @@ class ScriptedPerception:
 
     def scene_at(self, t: float) -> Scene:
         """The perceived scene at time ``t`` [s]."""
-        seen = tuple(track.obstacle.moved_to(track.centre_at(t)) for track in self.tracks if t >= track.appears_at)
+        seen = tuple(
+            track.obstacle.moved_to(track.centre_at(t)) for track in self.tracks if t >= track.appears_at
+        )
         return Scene(self.base.workspace, self.base.obstacles + seen, self.base.walls)

@@ -90,7 +90,9 @@ class ReplanConfig:
     seed: int = 1000
 
 
-def find_violation(trajectory: Trajectory, scene: Scene, t_from: float, minimum: dict[str, float]) -> Violation | None:
+def find_violation(
+    trajectory: Trajectory, scene: Scene, t_from: float, minimum: dict[str, float]
+) -> Violation | None:
     """The first planned time >= ``t_from`` at which a watched point of the planned motion
     (``trajectory.plan_points``) comes closer to an obstacle of ``scene`` than ``minimum[point]``."""
     if trajectory.plan_points is None or not scene.obstacles:
@@ -102,7 +104,9 @@ def find_violation(trajectory: Trajectory, scene: Scene, t_from: float, minimum:
         bad = np.argwhere(clearance < limit)
         if bad.size:
             i, j = bad[0]
-            return Violation(float(trajectory.plan_t[rows[i]]), name, scene.obstacles[j].name, float(clearance[i, j]))
+            return Violation(
+                float(trajectory.plan_t[rows[i]]), name, scene.obstacles[j].name, float(clearance[i, j])
+            )
     return None
 
 
@@ -134,7 +138,9 @@ class Replanner:
     """Algorithm 2's loop body: ``handle(observation) -> Reply``; owns the current trajectory
     (the last one it handed over) and numbers the new ones."""
 
-    def __init__(self, planner: GlobalPlanner, goal, initial: Trajectory, config: ReplanConfig | None = None) -> None:
+    def __init__(
+        self, planner: GlobalPlanner, goal, initial: Trajectory, config: ReplanConfig | None = None
+    ) -> None:
         self.planner = planner
         self.goal = np.asarray(goal, dtype=float)
         self.current = initial
@@ -164,19 +170,36 @@ class Replanner:
             return Reply(obs.request, obs.t, "keep", t_B)
         elif t_B >= current.end_time:
             kind = "failed" if violation else "keep"
-            return Reply(obs.request, obs.t, kind, t_B, violation=violation, report="the trajectory ends before t_B: nothing left to re-plan")
+            return Reply(
+                obs.request,
+                obs.t,
+                kind,
+                t_B,
+                violation=violation,
+                report="the trajectory ends before t_B: nothing left to re-plan",
+            )
         else:
             p_B, v_B = current(t_B)
-            start = dict(q_start=current.planned_q(t_B), start_position=p_B, initial_speed=float(np.linalg.norm(v_B)))
+            start = dict(
+                q_start=current.planned_q(t_B), start_position=p_B, initial_speed=float(np.linalg.norm(v_B))
+            )
             kind = "replan" if violation else "optimised"
         self._seed += self.planner.config.max_attempts
-        result = self.planner.plan(goal=self.goal, scene=obs.scene, t0=t_B, seed=self._seed, kind=kind, **start)
+        result = self.planner.plan(
+            goal=self.goal, scene=obs.scene, t0=t_B, seed=self._seed, kind=kind, **start
+        )
         common = dict(
-            planning_time_s=result.planning_time_s, violation=violation, attempts=len(result.attempts), ik_failures=result.ik_failures, stage_times=result.stage_times
+            planning_time_s=result.planning_time_s,
+            violation=violation,
+            attempts=len(result.attempts),
+            ik_failures=result.ik_failures,
+            stage_times=result.stage_times,
         )
         if violation is not None and not result.ok:
             return Reply(obs.request, obs.t, "failed", t_B, report=result.report, **common)
-        if violation is None and (not result.ok or result.trajectory.end_time > current.end_time - self.config.min_improvement):
+        if violation is None and (
+            not result.ok or result.trajectory.end_time > current.end_time - self.config.min_improvement
+        ):
             return Reply(obs.request, obs.t, "keep", t_B, **common)
         trajectory = result.trajectory
         trajectory.ident = self._next_ident

@@ -41,7 +41,7 @@ class Sphere:
         object.__setattr__(self, "centre", _frozen(self.centre, 3, f"{self.name} centre"))
         object.__setattr__(self, "radius", as_scalar(self.radius, f"{self.name} radius", positive=True))
 
-    def moved_to(self, centre) -> "Sphere":
+    def moved_to(self, centre) -> Sphere:
         return replace(self, centre=centre)
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
@@ -72,7 +72,7 @@ class Box:
             raise TaskqpError(f"{self.name}: half_extents must be > 0, got {half}")
         object.__setattr__(self, "half_extents", half)
 
-    def moved_to(self, centre) -> "Box":
+    def moved_to(self, centre) -> Box:
         return replace(self, centre=centre)
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
@@ -121,7 +121,7 @@ class Plane:
         object.__setattr__(self, "normal", _frozen(normal / norm, 3, f"{self.name} normal"))
 
     @classmethod
-    def through(cls, name: str, p1, p2, p3) -> "Plane":
+    def through(cls, name: str, p1, p2, p3) -> Plane:
         p1, p2, p3 = (as_vector(p, 3, f"{name} point") for p in (p1, p2, p3))
         normal = np.cross(p2 - p1, p3 - p1)
         if np.linalg.norm(normal) < 1e-9:
@@ -179,11 +179,15 @@ class Scene:
         """The obstacle called ``name``, or None when it is not in this snapshot (not perceived)."""
         return self._by_name.get(name)
 
-    def moved(self, name: str, centre) -> "Scene":
+    def moved(self, name: str, centre) -> Scene:
         """The same scene with obstacle ``name`` moved to ``centre``."""
         if name not in self._by_name:
-            raise TaskqpError(f"no obstacle named {name!r}; obstacles: {', '.join(self.obstacle_names) or '(none)'}")
-        return replace(self, obstacles=tuple(o.moved_to(centre) if o.name == name else o for o in self.obstacles))
+            raise TaskqpError(
+                f"no obstacle named {name!r}; obstacles: {', '.join(self.obstacle_names) or '(none)'}"
+            )
+        return replace(
+            self, obstacles=tuple(o.moved_to(centre) if o.name == name else o for o in self.obstacles)
+        )
 
     def obstacle_clearances(self, points) -> np.ndarray:
         """(N, n_obstacles) signed clearances of ``points`` (N, 3) [m]."""

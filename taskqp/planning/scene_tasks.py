@@ -23,9 +23,9 @@ import pinocchio as pin
 from robots import UVMS
 from robots.rotations import skew
 from robots.validation import as_vector
-from tasks import SetBasedTask, Thresholds
 from taskqp.errors import TaskqpError
 from taskqp.planning.scene import FALLBACK_GRADIENT, Plane, Scene
+from tasks import SetBasedTask, Thresholds
 
 
 @dataclass(frozen=True)
@@ -50,7 +50,9 @@ class PointKinematics:
         self.points = tuple(points)
         self.index = {p.name: i for i, p in enumerate(self.points)}
         self._frame_ids = [robot.frame_id(p.frame) for p in self.points]
-        self._offsets = [None if p.offset is None else as_vector(p.offset, 3, f"{p.name} offset") for p in self.points]
+        self._offsets = [
+            None if p.offset is None else as_vector(p.offset, 3, f"{p.name} offset") for p in self.points
+        ]
         self._state = None
         self._positions = np.zeros((len(self.points), 3))
         self._jacobians = np.zeros((len(self.points), 3, robot.nv))
@@ -93,9 +95,13 @@ class _PointTask(SetBasedTask):
     """sigma = clearance(p), J = g^T J_p with g the clearance's unit gradient; value and
     Jacobian are computed together once per state."""
 
-    def __init__(self, kinematics: PointKinematics, point: str, name: str, thresholds: Thresholds, gain: float) -> None:
+    def __init__(
+        self, kinematics: PointKinematics, point: str, name: str, thresholds: Thresholds, gain: float
+    ) -> None:
         if point not in kinematics.index:
-            raise TaskqpError(f"{name}: unknown robot point {point!r}; watched points: {', '.join(kinematics.index)}")
+            raise TaskqpError(
+                f"{name}: unknown robot point {point!r}; watched points: {', '.join(kinematics.index)}"
+            )
         super().__init__(kinematics.robot, name, thresholds, gain)
         self.kinematics = kinematics
         self.point = point
@@ -131,7 +137,17 @@ class ObstacleClearance(_PointTask):
     """Clearance [m] of a robot point from the surface of obstacle ``obstacle`` (sphere or box)
     of the viewed scene (Eq. 4.29-4.30); NaN (zero Jacobian) while it is not perceived."""
 
-    def __init__(self, kinematics, point: str, view: SceneView, obstacle: str, thresholds: Thresholds, *, gain: float = 1.0, name: str | None = None) -> None:
+    def __init__(
+        self,
+        kinematics,
+        point: str,
+        view: SceneView,
+        obstacle: str,
+        thresholds: Thresholds,
+        *,
+        gain: float = 1.0,
+        name: str | None = None,
+    ) -> None:
         self.view = view
         self.obstacle = obstacle
         super().__init__(kinematics, point, name or f"{point}_{obstacle}", thresholds, gain)
@@ -147,7 +163,16 @@ class ObstacleClearance(_PointTask):
 class WallClearance(_PointTask):
     """Signed distance [m] of a robot point from a virtual wall, n^T (p - p1) (Eq. 4.37)."""
 
-    def __init__(self, kinematics, point: str, wall: Plane, thresholds: Thresholds, *, gain: float = 1.0, name: str | None = None) -> None:
+    def __init__(
+        self,
+        kinematics,
+        point: str,
+        wall: Plane,
+        thresholds: Thresholds,
+        *,
+        gain: float = 1.0,
+        name: str | None = None,
+    ) -> None:
         self.wall = wall
         super().__init__(kinematics, point, name or f"{point}_{wall.name}", thresholds, gain)
 
@@ -160,9 +185,20 @@ class SelfClearance(_PointTask):
     """Self-hit (§5.2, Fig. 5.7): distance [m] between two watched points of the structure,
     ||p_a - p_b||, J = u^T (J_a - J_b)."""
 
-    def __init__(self, kinematics, point: str, other: str, thresholds: Thresholds, *, gain: float = 1.0, name: str | None = None) -> None:
+    def __init__(
+        self,
+        kinematics,
+        point: str,
+        other: str,
+        thresholds: Thresholds,
+        *,
+        gain: float = 1.0,
+        name: str | None = None,
+    ) -> None:
         if other not in kinematics.index:
-            raise TaskqpError(f"self-hit: unknown robot point {other!r}; watched points: {', '.join(kinematics.index)}")
+            raise TaskqpError(
+                f"self-hit: unknown robot point {other!r}; watched points: {', '.join(kinematics.index)}"
+            )
         if other == point:
             raise TaskqpError(f"self-hit: {point!r} against itself is always 0")
         self.other = other

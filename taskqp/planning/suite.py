@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robots import UVMS
-from tasks import EndEffectorPosition, joint_limits
 from taskqp.errors import TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
 from taskqp.planning.scene import Box, Scene, Sphere
@@ -34,6 +33,7 @@ from taskqp.planning.scene_tasks import (
     WallClearance,
     distance_thresholds,
 )
+from tasks import EndEffectorPosition, joint_limits
 
 JACO2_POINTS = (
     RobotPoint("ee", "ee"),
@@ -71,7 +71,12 @@ class TaskSuite:
     joint_limits: bool = True
     obstacle_points: tuple[str, ...] = ("ee", "wrist", "elbow")
     wall_points: tuple[str, ...] = ("ee", "wrist", "elbow")
-    self_hits: tuple[tuple[str, str], ...] = (("ee", "joint2"), ("wrist", "joint2"), ("ee", "joint3"), ("wrist", "joint3"))
+    self_hits: tuple[tuple[str, str], ...] = (
+        ("ee", "joint2"),
+        ("wrist", "joint2"),
+        ("ee", "joint3"),
+        ("wrist", "joint3"),
+    )
     obstacle_limits: Limits = field(default_factory=lambda: Limits(0.10, 0.05, 0.04, 5.0))
     wall_limits: Limits = field(default_factory=lambda: Limits(0.05, 0.05, 0.0, 2.0))
     self_hit_limits: Limits = field(default_factory=lambda: Limits(0.15, 0.05, 0.08, 2.0))
@@ -80,7 +85,7 @@ class TaskSuite:
     ee_gain: float = 2.0
 
     @classmethod
-    def named(cls, name: str) -> "TaskSuite":
+    def named(cls, name: str) -> TaskSuite:
         """The campaign's task sets, from the end-effector alone to the whole §5.2 suite."""
         try:
             return SUITES[name]
@@ -117,7 +122,9 @@ class SuiteTasks:
         index = self.kinematics.index
         self._obstacle_rows = np.array([index[p] for p, _ in self.obstacle], dtype=int)
         self._wall_rows = np.array([index[p] for p, _ in self.wall], dtype=int)
-        self._wall_normals = np.array([np.concatenate((t.wall.point, t.wall.normal)) for t in self.wall.values()]).reshape(-1, 6)
+        self._wall_normals = np.array(
+            [np.concatenate((t.wall.point, t.wall.normal)) for t in self.wall.values()]
+        ).reshape(-1, 6)
         self._pairs = np.array([(index[a], index[b]) for a, b in self.self_hit], dtype=int).reshape(-1, 2)
         self._joint_index = np.array([task.joint for task in self.joints], dtype=int)
         self._joint_low = np.array([_or(task.thresholds.lower_activation, -np.inf) for task in self.joints])
@@ -149,9 +156,15 @@ class SuiteTasks:
         joints_on = (q <= self._joint_low) | (q >= self._joint_high)
         obstacle = self._shapes.clearances(positions[self._obstacle_rows])
         walls = self._wall_normals
-        wall = np.einsum("ij,ij->i", positions[self._wall_rows] - walls[:, :3], walls[:, 3:]) if len(walls) else np.zeros(0)
+        wall = (
+            np.einsum("ij,ij->i", positions[self._wall_rows] - walls[:, :3], walls[:, 3:])
+            if len(walls)
+            else np.zeros(0)
+        )
         pairs = np.linalg.norm(positions[self._pairs[:, 0]] - positions[self._pairs[:, 1]], axis=1)
-        enabled = np.concatenate((joints_on, np.concatenate((obstacle, wall, pairs)) <= self._distance_activation))
+        enabled = np.concatenate(
+            (joints_on, np.concatenate((obstacle, wall, pairs)) <= self._distance_activation)
+        )
         changed = enabled != self._enabled
         if changed.any():
             for k in np.flatnonzero(changed):
@@ -168,14 +181,18 @@ class _ShapeTable:
         self.box = np.array([isinstance(o, Box) for o in shapes], dtype=bool)
         self.centres = np.array([o.centre if o is not None else np.zeros(3) for o in shapes]).reshape(-1, 3)
         self.radii = np.array([o.radius if isinstance(o, Sphere) else 0.0 for o in shapes])
-        self.halves = np.array([o.half_extents if isinstance(o, Box) else np.ones(3) for o in shapes]).reshape(-1, 3)
+        self.halves = np.array(
+            [o.half_extents if isinstance(o, Box) else np.ones(3) for o in shapes]
+        ).reshape(-1, 3)
         self.count = len(shapes)
 
     def clearances(self, points: np.ndarray) -> np.ndarray:
         """Row i: clearance of points[i] from obstacle i."""
         out = np.full(self.count, np.nan)
         d = points - self.centres
-        out[self.sphere] = np.sqrt(np.einsum("ij,ij->i", d[self.sphere], d[self.sphere])) - self.radii[self.sphere]
+        out[self.sphere] = (
+            np.sqrt(np.einsum("ij,ij->i", d[self.sphere], d[self.sphere])) - self.radii[self.sphere]
+        )
         if self.box.any():
             q = np.abs(d[self.box]) - self.halves[self.box]
             out[self.box] = np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
@@ -193,7 +210,11 @@ def build_suite(robot: UVMS, suite: TaskSuite, scene: Scene, reference, *, obsta
     kinematics = PointKinematics(robot, suite.points)
     view = SceneView(scene)
     names = scene.obstacle_names if obstacle_names is None else tuple(obstacle_names)
-    joints = joint_limits(robot, suite.joint_margin, activation_margin=suite.joint_activation_margin) if suite.joint_limits else []
+    joints = (
+        joint_limits(robot, suite.joint_margin, activation_margin=suite.joint_activation_margin)
+        if suite.joint_limits
+        else []
+    )
     ob, wl, sh = suite.obstacle_limits, suite.wall_limits, suite.self_hit_limits
     obstacle = {
         (point, name): ObstacleClearance(kinematics, point, view, name, ob.thresholds(), gain=ob.gain)
@@ -201,11 +222,19 @@ def build_suite(robot: UVMS, suite: TaskSuite, scene: Scene, reference, *, obsta
         for name in names
     }
     wall = {
-        (point, w.name): WallClearance(kinematics, point, w, wl.thresholds(), gain=wl.gain) for point in suite.wall_points for w in scene.walls
+        (point, w.name): WallClearance(kinematics, point, w, wl.thresholds(), gain=wl.gain)
+        for point in suite.wall_points
+        for w in scene.walls
     }
-    self_hit = {(a, b): SelfClearance(kinematics, a, b, sh.thresholds(), gain=sh.gain) for a, b in suite.self_hits}
+    self_hit = {
+        (a, b): SelfClearance(kinematics, a, b, sh.thresholds(), gain=sh.gain) for a, b in suite.self_hits
+    }
     ee = EndEffectorPosition(robot, reference, gain=suite.ee_gain)
-    levels = [level for level in (joints, list(obstacle.values()), list(wall.values()), list(self_hit.values())) if level]
+    levels = [
+        level
+        for level in (joints, list(obstacle.values()), list(wall.values()), list(self_hit.values()))
+        if level
+    ]
     built = SuiteTasks(Hierarchy([*levels, ee]), ee, kinematics, view, obstacle, wall, self_hit, joints)
     built.set_scene(scene)
     return built

@@ -73,10 +73,16 @@ class TrapezoidalProfile:
         t3 = t2 + (peak / a_down if peak > 0 else 0.0)
         s1 = v0 * t1 + 0.5 * a_up * t1 * t1
         up, tau = np.clip(t, 0.0, t1), np.clip(t - t2, 0.0, t3 - t2)
-        s = np.where(t < t1, v0 * up + 0.5 * a_up * up * up, s1 + peak * np.clip(t - t1, 0.0, cruise) + peak * tau - 0.5 * a_down * tau * tau)
+        s = np.where(
+            t < t1,
+            v0 * up + 0.5 * a_up * up * up,
+            s1 + peak * np.clip(t - t1, 0.0, cruise) + peak * tau - 0.5 * a_down * tau * tau,
+        )
         sdot = np.where(t < t1, v0 + a_up * up, np.where(t < t2, peak, peak - a_down * tau))
         done = t >= t3
-        return np.where(done, self.length, np.where(t <= 0.0, 0.0, s)), np.where(done, 0.0, np.where(t <= 0.0, v0, sdot))
+        return np.where(done, self.length, np.where(t <= 0.0, 0.0, s)), np.where(
+            done, 0.0, np.where(t <= 0.0, v0, sdot)
+        )
 
 
 @dataclass
@@ -129,7 +135,9 @@ class Trajectory:
             return self.positions[last], np.zeros(3)
         k = int(x)
         w = x - k
-        return (1 - w) * self.positions[k] + w * self.positions[k + 1], (1 - w) * self.velocities[k] + w * self.velocities[k + 1]
+        return (1 - w) * self.positions[k] + w * self.positions[k + 1], (1 - w) * self.velocities[
+            k
+        ] + w * self.velocities[k + 1]
 
     def planned_q(self, t: float) -> np.ndarray:
         """The joint positions the IK-check planned at time t (linear between its samples)."""

@@ -5,15 +5,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from tasks import EqualityTask, SetBasedTask
 from taskqp.errors import SolverError
+from tasks import EqualityTask, SetBasedTask
 
 
 def checked_jacobian(task, state, nv: int, level: int) -> np.ndarray:
     """task.jacobian(state), raising SolverError naming the task if it is not (dim, nv)."""
     J = task.jacobian(state)
     if J.shape != (task.dim, nv):
-        raise SolverError(f"task {task.name!r} returned a Jacobian of shape {J.shape}, expected ({task.dim}, {nv})", level=level)
+        raise SolverError(
+            f"task {task.name!r} returned a Jacobian of shape {J.shape}, expected ({task.dim}, {nv})",
+            level=level,
+        )
     return J
 
 

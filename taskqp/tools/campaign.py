@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from typing import Callable, Iterable, Sequence, TypeVar
+from typing import TypeVar
 
 from taskqp.errors import TaskqpError
 
@@ -70,12 +71,16 @@ def _on_pool(function, items: Sequence, workers: int, report: Progress, label: s
         return _collect(futures, len(items), report, label, as_completed(futures))
 
 
-def _on_dask(function, items: Sequence, scheduler: str, report: Progress, label: str, connect_timeout: float) -> list:
+def _on_dask(
+    function, items: Sequence, scheduler: str, report: Progress, label: str, connect_timeout: float
+) -> list:
     try:
         from distributed import Client
         from distributed import as_completed as dask_completed
     except ImportError as err:
-        raise TaskqpError("a Dask scheduler was given but Dask is not installed: pip install 'taskqp[cluster]'") from err
+        raise TaskqpError(
+            "a Dask scheduler was given but Dask is not installed: pip install 'taskqp[cluster]'"
+        ) from err
     try:
         client = Client(scheduler, timeout=f"{connect_timeout}s")
     except (OSError, TimeoutError) as err:

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from taskqp.tools import registry
 from taskqp.errors import TaskqpError
+from taskqp.tools import registry
 from taskqp.tools.progress import ProgressBar
 
 
@@ -53,9 +53,21 @@ def _experiment_parser(experiment: registry.Experiment) -> argparse.ArgumentPars
     for option in experiment.options:
         flag = "--" + option.name.replace("_", "-")
         if option.type is bool:
-            parser.add_argument(flag, dest=option.name, action=argparse.BooleanOptionalAction, default=option.default, help=option.help)
+            parser.add_argument(
+                flag,
+                dest=option.name,
+                action=argparse.BooleanOptionalAction,
+                default=option.default,
+                help=option.help,
+            )
         else:
-            parser.add_argument(flag, dest=option.name, type=option.type, default=option.default, help=f"{option.help} (default: {option.default})")
+            parser.add_argument(
+                flag,
+                dest=option.name,
+                type=option.type,
+                default=option.default,
+                help=f"{option.help} (default: {option.default})",
+            )
     return parser
 
 
@@ -72,7 +84,11 @@ def _cmd_run(args, rest: list[str]) -> int:
         "experiment": experiment.name,
         "options": options,
         "elapsed_s": elapsed,
-        "machine": {"python": platform.python_version(), "platform": platform.platform(), "processor": platform.machine()},
+        "machine": {
+            "python": platform.python_version(),
+            "platform": platform.platform(),
+            "processor": platform.machine(),
+        },
         **summary,
     }
     path = out_dir / "summary.json"
@@ -113,7 +129,9 @@ def _cmd_bench(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="taskqp", description="Planning and control of underwater vehicle-manipulator systems.")
+    parser = argparse.ArgumentParser(
+        prog="taskqp", description="Planning and control of underwater vehicle-manipulator systems."
+    )
     parser.add_argument("-v", "--verbose", action="store_true", help="log at INFO level")
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="name the experiments and benchmarks")
@@ -129,7 +147,9 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = build_parser()
     args, rest = parser.parse_known_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s"
+    )
     try:
         if args.command == "list":
             return _cmd_list(args)

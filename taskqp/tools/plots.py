@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from taskqp.simulation import SimulationLog  # noqa: E402
+from taskqp.simulation import SimulationLog
 
 _THRESHOLD_STYLE = {
     "physical": {"color": "black", "linestyle": "-", "linewidth": 1.2},
@@ -20,7 +20,9 @@ _THRESHOLD_STYLE = {
 }
 
 
-def plot_set_based(log: SimulationLog, names: Sequence[str], path: str | Path, *, title: str = "", units: str = "") -> Path:
+def plot_set_based(
+    log: SimulationLog, names: Sequence[str], path: str | Path, *, title: str = "", units: str = ""
+) -> Path:
     """One panel per set-based task: its value, its thresholds, and shading where it was active."""
     fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.2 * len(names) + 0.6), sharex=True, squeeze=False)
     for ax, name in zip(axes[:, 0], names):
@@ -32,7 +34,16 @@ def plot_set_based(log: SimulationLog, names: Sequence[str], path: str | Path, *
             labelled.add(kind)
         active = log.active.get(name)
         if active is not None and np.any(active):
-            ax.fill_between(log.t, 0, 1, where=active != 0, transform=ax.get_xaxis_transform(), color="tab:green", alpha=0.15, label="active")
+            ax.fill_between(
+                log.t,
+                0,
+                1,
+                where=active != 0,
+                transform=ax.get_xaxis_transform(),
+                color="tab:green",
+                alpha=0.15,
+                label="active",
+            )
         ax.set_ylabel(f"{name}{f' [{units}]' if units else ''}", fontsize=8)
         ax.legend(fontsize=7, loc="best")
     axes[-1, 0].set_xlabel("t [s]")

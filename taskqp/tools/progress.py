@@ -24,7 +24,9 @@ class ProgressBar:
         # an estimate from the first few percent is noise (start-up costs): show it from 5 %
         eta = f"{elapsed / fraction - elapsed:5.1f}s" if fraction >= 0.05 else "  --"
         filled = int(round(fraction * self.width))
-        line = f"{label} [{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} {elapsed:5.1f}s eta {eta}"
+        line = (
+            f"{label} [{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} {elapsed:5.1f}s eta {eta}"
+        )
         if self.tty:
             self.stream.write("\r" + line + ("\n" if done >= total else ""))
             self.stream.flush()

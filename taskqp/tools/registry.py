@@ -7,10 +7,11 @@ can register theirs the same way.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from taskqp.errors import TaskqpError
 
@@ -79,4 +80,6 @@ def lookup(kind: str, name: str, table: dict[str, Any]) -> Any:
     try:
         return table[name]
     except KeyError:
-        raise TaskqpError(f"unknown {kind} {name!r}; available: {', '.join(table) or '(none registered)'}") from None
+        raise TaskqpError(
+            f"unknown {kind} {name!r}; available: {', '.join(table) or '(none registered)'}"
+        ) from None

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import time
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
 
-def time_calls(functions: dict[str, Callable[[], object]], repeat: int = 2000, inner: int = 1) -> dict[str, np.ndarray]:
+def time_calls(
+    functions: dict[str, Callable[[], object]], repeat: int = 2000, inner: int = 1
+) -> dict[str, np.ndarray]:
     """Per-call durations [s] of each function, interleaved round-robin so that machine noise
     hits all of them alike. ``inner`` calls are timed together and divided."""
     names = list(functions)
@@ -29,4 +31,8 @@ def time_calls(functions: dict[str, Callable[[], object]], repeat: int = 2000, i
 def summarize(samples: np.ndarray) -> dict[str, float]:
     """Median, p95 and p99 in microseconds."""
     us = samples * 1e6
-    return {"median_us": float(np.median(us)), "p95_us": float(np.percentile(us, 95)), "p99_us": float(np.percentile(us, 99))}
+    return {
+        "median_us": float(np.median(us)),
+        "p95_us": float(np.percentile(us, 95)),
+        "p99_us": float(np.percentile(us, 99)),
+    }

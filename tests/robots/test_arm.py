@@ -20,7 +20,9 @@ def numpy_dh_chain(rows, q, joint_types=None):
         theta = offset + (0.0 if prismatic else q[i])
         d = d + (q[i] if prismatic else 0.0)
         ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
-        A = np.array([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]])
+        A = np.array(
+            [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]]
+        )
         T = T @ A
         frames.append(T.copy())
     return frames
@@ -45,7 +47,15 @@ def test_jaco2_table_is_thesis_table_5_1():
     """The preset's DH table is Table 5.1, in radians."""
     deg = np.pi / 180
     expected = np.array(
-        [[0, 90, 0.2755, 90], [0, 90, 0, 0], [0, 90, -0.410, 0], [0, 90, -0.0098, 180], [0, 90, -0.3111, 0], [0, 90, 0, 0], [0, 0, 0.2638, 0]],
+        [
+            [0, 90, 0.2755, 90],
+            [0, 90, 0, 0],
+            [0, 90, -0.410, 0],
+            [0, 90, -0.0098, 180],
+            [0, 90, -0.3111, 0],
+            [0, 90, 0, 0],
+            [0, 0, 0.2638, 0],
+        ],
         dtype=float,
     )
     expected[:, [1, 3]] *= deg
@@ -66,7 +76,9 @@ def test_prismatic_joint_adds_to_d():
     arm = Arm.from_dh(rows, joint_types=["prismatic", "revolute"])
     robot = robots.UVMS.fixed_base(arm)
     q = np.array([0.35, 0.7])
-    np.testing.assert_allclose(robot.frame_pose(robot.state(q=q))[0], numpy_dh_chain(rows, q, arm.joint_types)[-1][:3, 3], atol=1e-12)
+    np.testing.assert_allclose(
+        robot.frame_pose(robot.state(q=q))[0], numpy_dh_chain(rows, q, arm.joint_types)[-1][:3, 3], atol=1e-12
+    )
 
 
 @pytest.mark.parametrize("preset", [robots.arms.intervention_6dof, robots.arms.kinova_gen3_7dof])
@@ -75,7 +87,9 @@ def test_other_presets_match_numpy_dh_chain(preset):
     arm = preset()
     robot = robots.UVMS.fixed_base(arm)
     q = np.random.default_rng(1).uniform(-1, 1, arm.n_joints)
-    np.testing.assert_allclose(robot.frame_pose(robot.state(q=q))[0], numpy_dh_chain(arm.dh_rows, q)[-1][:3, 3], atol=1e-12)
+    np.testing.assert_allclose(
+        robot.frame_pose(robot.state(q=q))[0], numpy_dh_chain(arm.dh_rows, q)[-1][:3, 3], atol=1e-12
+    )
 
 
 def test_urdf_arm_matches_its_dh_twin():

@@ -38,7 +38,9 @@ def test_candle_pose_is_stretched_upwards(curved):
     ratio = np.sin(np.radians(30)) / np.sin(np.radians(60))  # Kinova's sin(aa) / sin(2 aa)
     d4b, d5b, d6b = 0.2073 + ratio * 0.0741, ratio * 0.1482, ratio * 0.0741 + 0.160
     assert p[2] - 0.2755 == pytest.approx(0.410 + d4b + d5b * np.cos(np.radians(60)) + d6b, abs=1e-12)
-    assert np.hypot(p[0], p[1]) == pytest.approx(d5b * np.sin(np.radians(60)) - 0.0098, abs=1e-12)  # wrist minus e2
+    assert np.hypot(p[0], p[1]) == pytest.approx(
+        d5b * np.sin(np.radians(60)) - 0.0098, abs=1e-12
+    )  # wrist minus e2
 
 
 def test_velocity_limits_are_kinova_actuators():

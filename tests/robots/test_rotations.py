@@ -45,7 +45,9 @@ def test_quaternion_and_rpy_give_same_rotation():
     rng = np.random.default_rng(2)
     for _ in range(20):
         rpy = _random_rpy(rng)
-        np.testing.assert_allclose(rot.quaternion_to_rotation(rot.rpy_to_quaternion(rpy)), rot.rpy_to_rotation(rpy), atol=1e-12)
+        np.testing.assert_allclose(
+            rot.quaternion_to_rotation(rot.rpy_to_quaternion(rpy)), rot.rpy_to_rotation(rpy), atol=1e-12
+        )
 
 
 def test_euler_rate_matrix_is_inverse_and_maps_body_rates():
@@ -53,7 +55,9 @@ def test_euler_rate_matrix_is_inverse_and_maps_body_rates():
     rng = np.random.default_rng(3)
     for _ in range(20):
         rpy = _random_rpy(rng)
-        np.testing.assert_allclose(rot.euler_rate_matrix(rpy) @ rot.euler_rate_matrix_inverse(rpy), np.eye(3), atol=1e-12)
+        np.testing.assert_allclose(
+            rot.euler_rate_matrix(rpy) @ rot.euler_rate_matrix_inverse(rpy), np.eye(3), atol=1e-12
+        )
         nu2 = rng.normal(size=3)
         h = 1e-6
         R = rot.rpy_to_rotation(rpy)

@@ -13,7 +13,9 @@ from robots.rotations import quaternion_to_rotation, rpy_to_rotation, skew
 def test_frame_jacobian_matches_finite_differences(robot, frame):
     """Each frame's 6 x nv Jacobian equals central differences on SE(3) x R^n, 20 seeded states."""
     for state in seeded_states(robot, N_RANDOM_CONFIGURATIONS, seed=hash(frame) % 1000):
-        np.testing.assert_allclose(robot.frame_jacobian(state, frame), numerical_frame_jacobian(robot, state, frame), atol=FD_TOL)
+        np.testing.assert_allclose(
+            robot.frame_jacobian(state, frame), numerical_frame_jacobian(robot, state, frame), atol=FD_TOL
+        )
 
 
 def test_point_jacobian_matches_finite_differences(robot):
@@ -21,10 +23,14 @@ def test_point_jacobian_matches_finite_differences(robot):
     point = np.array([0.05, -0.02, 0.1])
     for state in seeded_states(robot, N_RANDOM_CONFIGURATIONS, seed=7):
         np.testing.assert_allclose(
-            robot.frame_jacobian(state, "link4", point), numerical_frame_jacobian(robot, state, "link4", point), atol=FD_TOL
+            robot.frame_jacobian(state, "link4", point),
+            numerical_frame_jacobian(robot, state, "link4", point),
+            atol=FD_TOL,
         )
         p_frame, R = robot.frame_pose(state, "link4")
-        np.testing.assert_allclose(robot.point_position(state, "link4", point), p_frame + R @ point, atol=1e-14)
+        np.testing.assert_allclose(
+            robot.point_position(state, "link4", point), p_frame + R @ point, atol=1e-14
+        )
 
 
 def test_vehicle_frame_jacobian_matches_finite_differences(uvms):
@@ -109,7 +115,13 @@ def test_manipulability_gradient_matches_finite_differences(jaco2, uvms):
             for k in range(robot.n_joints):
                 e = np.zeros(robot.nv)
                 e[robot.nv - robot.n_joints + k] = 1.0
-                numeric.append((robot.manipulability(robot.integrate(state, e, h)) - robot.manipulability(robot.integrate(state, e, -h))) / (2 * h))
+                numeric.append(
+                    (
+                        robot.manipulability(robot.integrate(state, e, h))
+                        - robot.manipulability(robot.integrate(state, e, -h))
+                    )
+                    / (2 * h)
+                )
             np.testing.assert_allclose(robot.manipulability_gradient(state), numeric, atol=FD_TOL)
     state = uvms.random_state(np.random.default_rng(0))
     moved = uvms.integrate(state, np.r_[np.ones(6), np.zeros(7)], 0.5)
@@ -157,4 +169,8 @@ def test_fixed_base_mount_moves_the_arm():
     mounted = robots.UVMS.fixed_base(arm, robots.mount_from([1.0, 2.0, 3.0]))
     plain = robots.UVMS.fixed_base(arm)
     q = np.full(7, 0.3)
-    np.testing.assert_allclose(mounted.frame_pose(mounted.state(q=q))[0], plain.frame_pose(plain.state(q=q))[0] + [1, 2, 3], atol=1e-12)
+    np.testing.assert_allclose(
+        mounted.frame_pose(mounted.state(q=q))[0],
+        plain.frame_pose(plain.state(q=q))[0] + [1, 2, 3],
+        atol=1e-12,
+    )

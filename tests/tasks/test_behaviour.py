@@ -67,7 +67,10 @@ def test_yaw_inertial_command_sets_the_yaw_rate(uvms):
         row = task.jacobian(state)[5]
         for k in range(uvms.nv):
             e = np.eye(uvms.nv)[k]
-            yaw_plus, yaw_minus = uvms.integrate(state, e, FD_STEP).rpy[2], uvms.integrate(state, e, -FD_STEP).rpy[2]
+            yaw_plus, yaw_minus = (
+                uvms.integrate(state, e, FD_STEP).rpy[2],
+                uvms.integrate(state, e, -FD_STEP).rpy[2],
+            )
             rate = tasks.vehicle.wrap_angle(yaw_plus - yaw_minus) / (2 * FD_STEP)
             assert row[k] == pytest.approx(rate, abs=FD_TOL)
 
@@ -139,7 +142,9 @@ def test_virtual_wall_distance_is_signed(jaco2):
     above = tasks.VirtualWall(jaco2, [0, 0, 1.5], [0, 1, 1.5], [1, 0, 1.5])  # normal -z
     assert below.value(state) == pytest.approx([0.2604])
     assert above.value(state) == pytest.approx([0.2396])
-    assert tasks.VirtualWall(jaco2, [0, 0, 1.5], [1, 0, 1.5], [0, 1, 1.5]).value(state) == pytest.approx([-0.2396])
+    assert tasks.VirtualWall(jaco2, [0, 0, 1.5], [1, 0, 1.5], [0, 1, 1.5]).value(state) == pytest.approx(
+        [-0.2396]
+    )
 
 
 def test_field_of_view_aim_and_desired_angle_can_change(uvms):

@@ -36,7 +36,9 @@ def test_coincident_structure_points_have_zero_distance_and_finite_jacobian(jaco
     assert task.value(state)[0] < 1e-12
     J = task.jacobian(state)
     assert _finite(J)
-    expected = FALLBACK_DIRECTION @ (jaco2.point_jacobian(state, "joint2") - jaco2.point_jacobian(state, "joint3"))
+    expected = FALLBACK_DIRECTION @ (
+        jaco2.point_jacobian(state, "joint2") - jaco2.point_jacobian(state, "joint3")
+    )
     np.testing.assert_allclose(J[0], expected, atol=1e-12)
 
 
@@ -122,7 +124,11 @@ def test_collinear_wall_points_are_rejected(jaco2):
 def test_euler_angle_tasks_raise_at_the_pitch_singularity(uvms):
     """Roll/pitch/yaw tasks raise a TaskqpError at pitch = pi/2, where T(eta2) is singular."""
     state = uvms.state(rpy=[0.0, np.pi / 2, 0.0])
-    for task in (tasks.VehicleAttitude(uvms), tasks.VehicleHeading(uvms, (0, 0)), tasks.YawLimit(uvms, -1, 1)):
+    for task in (
+        tasks.VehicleAttitude(uvms),
+        tasks.VehicleHeading(uvms, (0, 0)),
+        tasks.YawLimit(uvms, -1, 1),
+    ):
         with pytest.raises(TaskqpError, match="singular"):
             task.jacobian(state)
 

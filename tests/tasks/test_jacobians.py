@@ -5,8 +5,8 @@ states of the fixed-base Jaco2 and of the floating UVMS (vehicle tasks on the UV
 Obstacles and camera targets move between states and stay frozen during each difference.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import pytest
@@ -56,41 +56,74 @@ CASES = [
     Case("ee_position", lambda r, s: tasks.EndEffectorPosition(r, np.zeros(3))),
     Case("ee_orientation", lambda r, s: tasks.EndEffectorOrientation(r, IDENTITY)),
     Case("ee_pose", lambda r, s: tasks.EndEffectorPose(r, (np.zeros(3), IDENTITY))),
-    Case("ee_position_in_body", lambda r, s: tasks.EndEffectorPosition(r, np.zeros(3), relative_to=_moving_frame(r))),
-    Case("ee_orientation_in_body", lambda r, s: tasks.EndEffectorOrientation(r, IDENTITY, relative_to=_moving_frame(r))),
-    Case("ee_pose_in_body", lambda r, s: tasks.EndEffectorPose(r, (np.zeros(3), IDENTITY), relative_to=_moving_frame(r))),
-    Case("link_point_position", lambda r, s: tasks.FramePosition(r, np.zeros(3), "link4", point=[0.05, -0.02, 0.1])),
+    Case(
+        "ee_position_in_body",
+        lambda r, s: tasks.EndEffectorPosition(r, np.zeros(3), relative_to=_moving_frame(r)),
+    ),
+    Case(
+        "ee_orientation_in_body",
+        lambda r, s: tasks.EndEffectorOrientation(r, IDENTITY, relative_to=_moving_frame(r)),
+    ),
+    Case(
+        "ee_pose_in_body",
+        lambda r, s: tasks.EndEffectorPose(r, (np.zeros(3), IDENTITY), relative_to=_moving_frame(r)),
+    ),
+    Case(
+        "link_point_position",
+        lambda r, s: tasks.FramePosition(r, np.zeros(3), "link4", point=[0.05, -0.02, 0.1]),
+    ),
     Case("vehicle_position", lambda r, s: tasks.VehiclePosition(r, np.zeros(3)), floating_only=True),
     Case("vehicle_orientation", lambda r, s: tasks.VehicleOrientation(r, IDENTITY), floating_only=True),
     Case("vehicle_pose", lambda r, s: tasks.VehiclePose(r, (np.zeros(3), IDENTITY)), floating_only=True),
     Case("vehicle_attitude", lambda r, s: tasks.VehicleAttitude(r), floating_only=True),
     Case("vehicle_heading", lambda r, s: tasks.VehicleHeading(r, (0.0, 0.0)), floating_only=True),
     Case("vehicle_depth", lambda r, s: tasks.VehicleDepth(r, 2.0), floating_only=True),
-    Case("vehicle_velocity_inertial", lambda r, s: tasks.VehicleVelocity(r, np.ones(6), frame="inertial"), floating_only=True),
+    Case(
+        "vehicle_velocity_inertial",
+        lambda r, s: tasks.VehicleVelocity(r, np.ones(6), frame="inertial"),
+        floating_only=True,
+    ),
     Case("roll_limit", lambda r, s: tasks.RollLimit(r, -0.3, 0.3), floating_only=True),
     Case("pitch_limit", lambda r, s: tasks.PitchLimit(r, -0.3, 0.3), floating_only=True),
     Case("yaw_limit", lambda r, s: tasks.YawLimit(r, -2.5, 2.5), floating_only=True),
     Case("altitude_flat", lambda r, s: tasks.Altitude(r, s.flat, 1.0)),
     Case("altitude_height_map", lambda r, s: tasks.Altitude(r, s.height_map, 1.0)),
-    Case("minimum_altitude_ee_height_map", lambda r, s: tasks.MinimumAltitude(r, s.height_map, 0.5, frame="ee", point=[0, 0, 0.1])),
+    Case(
+        "minimum_altitude_ee_height_map",
+        lambda r, s: tasks.MinimumAltitude(r, s.height_map, 0.5, frame="ee", point=[0, 0, 0.1]),
+    ),
     Case("field_of_view", lambda r, s: tasks.FieldOfView(r, lambda: s.target)),
     Case(
         "field_of_view_cone_offset",
-        lambda r, s: tasks.FieldOfViewCone(r, lambda: s.target, 0.4, frame="link5", axis=[1, 1, 0], camera_point=[0, 0.05, 0]),
+        lambda r, s: tasks.FieldOfViewCone(
+            r, lambda: s.target, 0.4, frame="link5", axis=[1, 1, 0], camera_point=[0, 0.05, 0]
+        ),
     ),
     Case("joint_limit", lambda r, s: tasks.JointLimit(r, 1, -2.0, 2.0)),
     Case("obstacle_ee_moving", lambda r, s: tasks.ObstacleDistance(r, s.obstacle)),
-    Case("obstacle_link_point_tracked", lambda r, s: tasks.ObstacleDistance(r, s.tracked, "link3", point=[0.0, 0.1, 0.2])),
-    Case("obstacle_vehicle_centre", lambda r, s: tasks.ObstacleDistance(r, s.obstacle, "vehicle", minimum=0.5), floating_only=True),
+    Case(
+        "obstacle_link_point_tracked",
+        lambda r, s: tasks.ObstacleDistance(r, s.tracked, "link3", point=[0.0, 0.1, 0.2]),
+    ),
+    Case(
+        "obstacle_vehicle_centre",
+        lambda r, s: tasks.ObstacleDistance(r, s.obstacle, "vehicle", minimum=0.5),
+        floating_only=True,
+    ),
     Case("virtual_wall", lambda r, s: tasks.VirtualWall(r, [0, 0, 1.0], [1, 0, 1.2], [0, 1, 0.9])),
     Case(
         "virtual_wall_attached",
-        lambda r, s: tasks.VirtualWall(r, [0, 0, 0.1], [1, 0, 0.1], [0, 1, 0.2], "joint6", attached_to=_moving_frame(r)),
+        lambda r, s: tasks.VirtualWall(
+            r, [0, 0, 0.1], [1, 0, 0.1], [0, 1, 0.2], "joint6", attached_to=_moving_frame(r)
+        ),
     ),
     Case("manipulability_limit", lambda r, s: tasks.ManipulabilityLimit(r, 0.01)),
     Case("manipulability_gradient", lambda r, s: tasks.ManipulabilityGradient(r)),
     Case("self_hit", lambda r, s: tasks.SelfHit(r, "ee", "joint3")),
-    Case("self_hit_points", lambda r, s: tasks.SelfHit(r, "link6", "link2", point_a=[0, 0, 0.05], point_b=[0.03, 0, 0])),
+    Case(
+        "self_hit_points",
+        lambda r, s: tasks.SelfHit(r, "link6", "link2", point_a=[0, 0, 0.05], point_b=[0.03, 0, 0]),
+    ),
 ]
 
 PARAMS = [
@@ -124,7 +157,9 @@ def test_task_jacobian_matches_finite_differences(request, kind, case):
         scene.move(rng)
         J = task.jacobian(state)
         assert J.shape == (task.dim, robot.nv)
-        np.testing.assert_allclose(J, numerical_task_jacobian(task, state), rtol=FD_RTOL, atol=FD_TOL, err_msg=task.name)
+        np.testing.assert_allclose(
+            J, numerical_task_jacobian(task, state), rtol=FD_RTOL, atol=FD_TOL, err_msg=task.name
+        )
 
 
 def test_registry_covers_every_exported_task_class(uvms):

@@ -8,17 +8,46 @@ from robots import TaskqpError
 from tasks import Side, Thresholds
 
 BAD_ORDERINGS = [
-    pytest.param(dict(lower_physical=0.3, lower_safety=0.2, lower_activation=0.4), "lower_physical > lower_safety", id="lower-physical-above-safety"),
-    pytest.param(dict(lower_physical=0.1, lower_safety=0.5, lower_activation=0.4), "lower_safety > lower_activation", id="lower-safety-above-activation"),
-    pytest.param(dict(upper_activation=0.9, upper_safety=0.8, upper_physical=1.0), "upper_activation > upper_safety", id="upper-activation-above-safety"),
-    pytest.param(dict(upper_activation=0.7, upper_safety=1.1, upper_physical=1.0), "upper_safety > upper_physical", id="upper-safety-above-physical"),
     pytest.param(
-        dict(lower_physical=0.0, lower_safety=0.1, lower_activation=0.6, upper_activation=0.5, upper_safety=0.8, upper_physical=0.9),
+        dict(lower_physical=0.3, lower_safety=0.2, lower_activation=0.4),
+        "lower_physical > lower_safety",
+        id="lower-physical-above-safety",
+    ),
+    pytest.param(
+        dict(lower_physical=0.1, lower_safety=0.5, lower_activation=0.4),
+        "lower_safety > lower_activation",
+        id="lower-safety-above-activation",
+    ),
+    pytest.param(
+        dict(upper_activation=0.9, upper_safety=0.8, upper_physical=1.0),
+        "upper_activation > upper_safety",
+        id="upper-activation-above-safety",
+    ),
+    pytest.param(
+        dict(upper_activation=0.7, upper_safety=1.1, upper_physical=1.0),
+        "upper_safety > upper_physical",
+        id="upper-safety-above-physical",
+    ),
+    pytest.param(
+        dict(
+            lower_physical=0.0,
+            lower_safety=0.1,
+            lower_activation=0.6,
+            upper_activation=0.5,
+            upper_safety=0.8,
+            upper_physical=0.9,
+        ),
         "the lower side must lie below the upper side",
         id="lower-side-above-upper-side",
     ),
-    pytest.param(dict(lower_physical=0.0, lower_safety=0.1), "must all be given or all be None", id="incomplete-side"),
-    pytest.param(dict(upper_activation=0.5, upper_safety=np.inf, upper_physical=np.inf), "must be finite", id="infinite"),
+    pytest.param(
+        dict(lower_physical=0.0, lower_safety=0.1), "must all be given or all be None", id="incomplete-side"
+    ),
+    pytest.param(
+        dict(upper_activation=0.5, upper_safety=np.inf, upper_physical=np.inf),
+        "must be finite",
+        id="infinite",
+    ),
     pytest.param(dict(), "at least one bound", id="no-bound"),
 ]
 
@@ -33,11 +62,29 @@ def test_inconsistent_thresholds_are_rejected_naming_the_ordering(thresholds, me
 @pytest.mark.parametrize(
     ("make", "message"),
     [
-        pytest.param(lambda r: tasks.ObstacleDistance(r, [1, 0, 0], minimum=0.1, physical=0.2), "lower_physical > lower_safety", id="obstacle"),
-        pytest.param(lambda r: tasks.SelfHit(r, minimum=0.1, activation_margin=-0.05), "lower_safety > lower_activation", id="self-hit"),
-        pytest.param(lambda r: tasks.FieldOfViewCone(r, [1, 0, 0], 0.4, physical_margin=-0.1), "upper_safety > upper_physical", id="fov-cone"),
-        pytest.param(lambda r: tasks.JointLimit(r, 1, 0.5, 0.4), "lower side must lie below the upper side", id="joint"),
-        pytest.param(lambda r: tasks.MinimumAltitude(r, tasks.FlatSeabed(5.0), minimum=-1.0), "lower_physical > lower_safety", id="altitude"),
+        pytest.param(
+            lambda r: tasks.ObstacleDistance(r, [1, 0, 0], minimum=0.1, physical=0.2),
+            "lower_physical > lower_safety",
+            id="obstacle",
+        ),
+        pytest.param(
+            lambda r: tasks.SelfHit(r, minimum=0.1, activation_margin=-0.05),
+            "lower_safety > lower_activation",
+            id="self-hit",
+        ),
+        pytest.param(
+            lambda r: tasks.FieldOfViewCone(r, [1, 0, 0], 0.4, physical_margin=-0.1),
+            "upper_safety > upper_physical",
+            id="fov-cone",
+        ),
+        pytest.param(
+            lambda r: tasks.JointLimit(r, 1, 0.5, 0.4), "lower side must lie below the upper side", id="joint"
+        ),
+        pytest.param(
+            lambda r: tasks.MinimumAltitude(r, tasks.FlatSeabed(5.0), minimum=-1.0),
+            "lower_physical > lower_safety",
+            id="altitude",
+        ),
     ],
 )
 def test_task_constructors_reject_inconsistent_thresholds(jaco2, make, message):
@@ -70,7 +117,9 @@ def test_activated_task_tracks_its_safety_threshold(jaco2):
     """Crossing the activation threshold gives the side and the rate K (sigma_s - sigma) (Eq. 4.1)."""
     state = jaco2.state(q=np.zeros(7))
     p_ee = jaco2.point_position(state, "ee")
-    task = tasks.ObstacleDistance(jaco2, tasks.Obstacle(p_ee + [0.12, 0, 0], radius=0.02), minimum=0.15, gain=2.0)
+    task = tasks.ObstacleDistance(
+        jaco2, tasks.Obstacle(p_ee + [0.12, 0, 0], radius=0.02), minimum=0.15, gain=2.0
+    )
     value = float(task.value(state)[0])
     assert value == pytest.approx(0.1)
     assert task.crossed(state) is Side.LOWER
@@ -80,8 +129,13 @@ def test_activated_task_tracks_its_safety_threshold(jaco2):
 def test_every_task_has_a_default_name(jaco2, uvms):
     """Tasks built without a name get a descriptive default."""
     assert tasks.SelfHit(jaco2, "ee", "joint2").name == "self_hit_ee_joint2"
-    assert tasks.ObstacleDistance(jaco2, tasks.Obstacle([1, 0, 0], name="rock"), "joint4").name == "joint4_rock_distance"
-    assert tasks.EndEffectorPosition(uvms, np.zeros(3), relative_to="vehicle").name == "ee_position_in_vehicle"
+    assert (
+        tasks.ObstacleDistance(jaco2, tasks.Obstacle([1, 0, 0], name="rock"), "joint4").name
+        == "joint4_rock_distance"
+    )
+    assert (
+        tasks.EndEffectorPosition(uvms, np.zeros(3), relative_to="vehicle").name == "ee_position_in_vehicle"
+    )
     assert tasks.YawLimit(uvms, -1.0, 1.0).name == "vehicle_yaw_limit"
     assert tasks.VehicleVelocity(uvms, frame="yaw_inertial").name == "vehicle_velocity_yaw_inertial"
 

@@ -152,7 +152,9 @@ class SingularRegionDamping(DampingStrategy):
 
     def __init__(self, epsilon: float = 0.04, lambda_max: float = 0.04) -> None:
         if not (np.isfinite(epsilon) and epsilon > 0 and np.isfinite(lambda_max) and lambda_max >= 0):
-            raise TaskqpError(f"SingularRegionDamping: need epsilon > 0 and lambda_max >= 0, got {epsilon!r}, {lambda_max!r}")
+            raise TaskqpError(
+                f"SingularRegionDamping: need epsilon > 0 and lambda_max >= 0, got {epsilon!r}, {lambda_max!r}"
+            )
         self.epsilon = float(epsilon)
         self.lambda_max = float(lambda_max)
 

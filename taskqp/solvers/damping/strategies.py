@@ -32,6 +32,7 @@ from abc import abstractmethod
 import numpy as np
 
 from robots.validation import as_scalar
+from taskqp.errors import TaskqpError
 from taskqp.solvers.damping.base import (
     ConstantDamping,
     DampedStep,
@@ -43,7 +44,6 @@ from taskqp.solvers.damping.base import (
     damping_factors,
     remaining_norm,
 )
-from taskqp.errors import TaskqpError
 
 #: Damping reported when the bound leaves no room at all for the level's step (lambda -> inf:
 #: the step is exactly zero).
@@ -165,7 +165,9 @@ class IterativeBaerlocherDamping(BaerlocherDamping):
 
     name = "iterative-baerlocher"
 
-    def __init__(self, max_norm: float | None = None, gain: float = 1e-2, iterations: int = 40, tolerance: float = 0.0) -> None:
+    def __init__(
+        self, max_norm: float | None = None, gain: float = 1e-2, iterations: int = 40, tolerance: float = 0.0
+    ) -> None:
         super().__init__(max_norm)
         owner = type(self).__name__
         self.gain = _parameter(owner, "gain", gain, positive=True)
@@ -200,7 +202,9 @@ class DeoWalkerDamping(NormBoundedDamping):
 
     name = "deo-walker"
 
-    def __init__(self, max_norm: float | None = None, tolerance: float = 1e-10, max_iterations: int = 50) -> None:
+    def __init__(
+        self, max_norm: float | None = None, tolerance: float = 1e-10, max_iterations: int = 50
+    ) -> None:
         super().__init__(max_norm)
         owner = type(self).__name__
         self.tolerance = _parameter(owner, "tolerance", tolerance, positive=True)
@@ -282,7 +286,9 @@ class PerJointLimitDamping(DampingStrategy):
         else:
             limits = np.atleast_1d(np.asarray(max_abs, dtype=float))
             if limits.ndim != 1 or np.any(np.isnan(limits)) or np.any(limits <= 0):
-                raise TaskqpError(f"{owner}: max_abs must be a vector of positive numbers (inf allowed), got {max_abs!r}")
+                raise TaskqpError(
+                    f"{owner}: max_abs must be a vector of positive numbers (inf allowed), got {max_abs!r}"
+                )
             self.max_abs = limits
         self.tolerance = _parameter(owner, "tolerance", tolerance, positive=True)
         self.max_iterations = _count(owner, "max_iterations", max_iterations)
@@ -291,7 +297,10 @@ class PerJointLimitDamping(DampingStrategy):
         limits = self.max_abs if self.max_abs is not None else inp.max_abs
         nv = inp.Vt.shape[1]
         if limits is None or np.shape(limits) != (nv,):
-            raise TaskqpError(f"PerJointLimitDamping needs max_abs: {nv} per-component bounds (from the level or max_abs=...), got {limits!r}")
+            raise TaskqpError(
+                f"PerJointLimitDamping needs max_abs: {nv} per-component bounds (from the level or "
+                f"max_abs=...), got {limits!r}"
+            )
         return np.asarray(limits, dtype=float)
 
     def damping_factor(self, inp: DampingInput) -> float:
@@ -325,7 +334,9 @@ class PerJointLimitDamping(DampingStrategy):
         upper = float(np.linalg.norm(inp.gamma)) * float(inp.s[0]) / finite_slack  # feasible mu
         return self._search(inp, base, scale, floor * floor, max(upper, floor * floor))
 
-    def _search(self, inp: DampingInput, base: np.ndarray, scale: np.ndarray, lower: float, upper: float) -> DampedStep:
+    def _search(
+        self, inp: DampingInput, base: np.ndarray, scale: np.ndarray, lower: float, upper: float
+    ) -> DampedStep:
         """Part 2: safeguarded Newton on mu, keeping the bracket (infeasible at ``lower``,
         feasible at ``upper``), on psi(mu) = 1 / ratio_j(mu) - 1 for the worst component j."""
         mu = lower
@@ -392,5 +403,7 @@ def make_damping(name: str, **params) -> DampingStrategy:
     accepted = [p for p in signature.parameters if p != "self"]
     unknown = sorted(set(params) - set(accepted))
     if unknown:
-        raise TaskqpError(f"damping {name!r} has no parameter {', '.join(unknown)}; its parameters: {', '.join(accepted) or '(none)'}")
+        raise TaskqpError(
+            f"damping {name!r} has no parameter {', '.join(unknown)}; its parameters: {', '.join(accepted) or '(none)'}"
+        )
     return cls(**params)

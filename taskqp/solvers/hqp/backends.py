@@ -47,7 +47,9 @@ def require(backend: str) -> None:
             importlib.import_module("qpsolvers")
     except ImportError as err:
         extra = " qpsolvers" if backend in ("osqp", "clarabel", "daqp") else ""
-        raise TaskqpError(f"HQP backend {backend!r} needs the {package!r} package: pip install {package}{extra}") from err
+        raise TaskqpError(
+            f"HQP backend {backend!r} needs the {package!r} package: pip install {package}{extra}"
+        ) from err
 
 
 _LIBC = ctypes.CDLL(None)
@@ -201,11 +203,20 @@ class QPSolversBackend(QPBackend):
         quiet = _silenced_stdout() if self.name == "osqp" else contextlib.nullcontext()
         with warnings.catch_warnings(), quiet:
             warnings.simplefilter("ignore")  # the status is reported through QPResult instead
-            solution = self._qpsolvers.solve_problem(problem, solver=self.name, **QPSOLVERS_SETTINGS[self.name])
+            solution = self._qpsolvers.solve_problem(
+                problem, solver=self.name, **QPSOLVERS_SETTINGS[self.name]
+            )
         n = qp.H.shape[0]
         if not solution.found or solution.x is None:
             nan = np.full(n, np.nan)
-            return QPResult(nan, np.zeros(qp.A.shape[0]), np.zeros(qp.C.shape[0]), np.zeros(n), self._status(solution), False)
+            return QPResult(
+                nan,
+                np.zeros(qp.A.shape[0]),
+                np.zeros(qp.C.shape[0]),
+                np.zeros(n),
+                self._status(solution),
+                False,
+            )
         z = np.zeros(qp.C.shape[0])
         z_rows = np.zeros(G.shape[0]) if solution.z is None else np.asarray(solution.z)
         np.add.at(z, upper, z_rows[: upper.size])

@@ -41,9 +41,11 @@ import time
 import numpy as np
 
 from robots.validation import as_scalar, as_vector
-from taskqp.solvers.hqp.daqp_native import DAQPHierarchy
 from taskqp.errors import SolverError, TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
+from taskqp.simulation import DEFAULT_DT
+from taskqp.solvers.hqp.backends import BACKENDS, make_backend, require
+from taskqp.solvers.hqp.daqp_native import DAQPHierarchy
 from taskqp.solvers.hqp.problem import (
     Constraints,
     Evaluation,
@@ -57,9 +59,7 @@ from taskqp.solvers.hqp.problem import (
     slack_of,
     strictly_active,
 )
-from taskqp.solvers.hqp.backends import BACKENDS, make_backend, require
 from taskqp.solvers.report import SolverReport
-from taskqp.simulation import DEFAULT_DT
 
 #: rho of the Tikhonov term: it only has to make every QP strictly convex (the minimum-norm
 #: level does the selection); it biases a level's task rates by ~rho / s_min^2 (< 1e-7 on the
@@ -148,7 +148,11 @@ class HQP:
         if np.all(np.isfinite(result.x)):
             primal, dual = kkt_residuals(qp, result)
             detail += f", KKT residuals primal {primal:.2e} dual {dual:.2e} above {tolerance:.1e}"
-        raise SolverError(f"HQP level {rows.index} ({names}): backend {self.backend!r} failed: {detail}", level=rows.index, status=result.status)
+        raise SolverError(
+            f"HQP level {rows.index} ({names}): backend {self.backend!r} failed: {detail}",
+            level=rows.index,
+            status=result.status,
+        )
 
     def _cascade(self, levels: tuple[LevelRows, ...]) -> tuple[np.ndarray, dict]:
         nv = self.robot.nv
@@ -189,7 +193,11 @@ class HQP:
         if not ok or not np.all(np.isfinite(zeta)):
             raise SolverError(f"HQP: backend 'daqp-hierarchical' failed: status {status}", status=status)
         zeta = np.clip(zeta, -self.velocity_limits, self.velocity_limits)
-        return zeta, {"status": [status], "iterations": [iterations], "damping": (float(np.sqrt(self.regularization.min())),)}
+        return zeta, {
+            "status": [status],
+            "iterations": [iterations],
+            "damping": (float(np.sqrt(self.regularization.min())),),
+        }
 
     # ------------------------------------------------------------------ public
     def solve(self, state, t: float = 0.0) -> SolverReport:
@@ -203,7 +211,9 @@ class HQP:
         solve = self._hierarchical if self._native is not None else self._cascade
         zeta, info = solve(evaluation.levels)
         if not np.all(np.isfinite(zeta)):
-            raise SolverError(f"HQP ({self.backend}) produced a non-finite solution; check the tasks' Jacobians and gains")
+            raise SolverError(
+                f"HQP ({self.backend}) produced a non-finite solution; check the tasks' Jacobians and gains"
+            )
         slacks, binding = self._set_based_outcome(evaluation, zeta)
         return SolverReport(
             zeta=zeta,
@@ -216,11 +226,18 @@ class HQP:
             damping=info["damping"],
             scale=1.0,
             time_s=time.perf_counter() - start,
-            extra={"slacks": slacks, "qps": len(info["status"]), "iterations": info["iterations"], "status": info["status"]},
+            extra={
+                "slacks": slacks,
+                "qps": len(info["status"]),
+                "iterations": info["iterations"],
+                "status": info["status"],
+            },
         )
 
     @staticmethod
-    def _set_based_outcome(evaluation: Evaluation, zeta: np.ndarray) -> tuple[dict[str, float], tuple[str, ...]]:
+    def _set_based_outcome(
+        evaluation: Evaluation, zeta: np.ndarray
+    ) -> tuple[dict[str, float], tuple[str, ...]]:
         """Each set-based task's slack at the solution, and the tasks whose inequality binds."""
         slacks: dict[str, float] = {}
         binding: list[str] = []
@@ -229,7 +246,9 @@ class HQP:
                 continue
             rate = rows.C @ zeta
             slack = rate - np.clip(rate, rows.lower, rows.upper)
-            tight = (np.abs(rate - rows.upper) <= BINDING_TOLERANCE) | (np.abs(rate - rows.lower) <= BINDING_TOLERANCE)
+            tight = (np.abs(rate - rows.upper) <= BINDING_TOLERANCE) | (
+                np.abs(rate - rows.lower) <= BINDING_TOLERANCE
+            )
             for name, v, is_tight in zip(rows.set_names, slack, tight):
                 slacks[name] = float(v)
                 if is_tight or abs(v) > BINDING_TOLERANCE:

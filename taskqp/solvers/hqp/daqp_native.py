@@ -21,8 +21,8 @@ from ctypes import c_int
 
 import numpy as np
 
-from taskqp.solvers.hqp.problem import LevelRows, minimum_norm_rows
 from taskqp.solvers.hqp.backends import require
+from taskqp.solvers.hqp.problem import LevelRows, minimum_norm_rows
 
 #: DAQP's infinity (its bounds are finite numbers).
 DAQP_INF = 1e30
@@ -91,14 +91,29 @@ class DAQPHierarchy:
         H = DAQP_REGULARIZATION * np.eye(n)
         return H, np.zeros(n), np.vstack(blocks), bupper, blower, sense, np.array(ends, dtype=np.intc)
 
-    def solve(self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray) -> tuple[np.ndarray, str, bool, int]:
+    def solve(
+        self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray
+    ) -> tuple[np.ndarray, str, bool, int]:
         """(zeta, status, ok, iterations) for the evaluated levels."""
         H, f, A, bupper, blower, sense, break_points = self.problem(levels, weights, limits)
         x, _, flag, info = self._daqp.solve(
-            H, f, A, bupper, blower, sense, break_points=break_points, primal_tol=DAQP_TOLERANCE, dual_tol=DAQP_TOLERANCE
+            H,
+            f,
+            A,
+            bupper,
+            blower,
+            sense,
+            break_points=break_points,
+            primal_tol=DAQP_TOLERANCE,
+            dual_tol=DAQP_TOLERANCE,
         )
         nv = weights.size
-        return np.asarray(x[:nv], dtype=float).copy(), exit_status(int(flag)), flag > 0, int(info["iterations"])
+        return (
+            np.asarray(x[:nv], dtype=float).copy(),
+            exit_status(int(flag)),
+            flag > 0,
+            int(info["iterations"]),
+        )
 
 
 __all__ = ["DAQPHierarchy", "exit_status"]

@@ -34,10 +34,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import lapack
 
-from tasks import SetBasedTask
 from taskqp.errors import SolverError
-from taskqp.solvers.evaluation import checked_jacobian, clik_reference, set_based_value
 from taskqp.hierarchy.levels import Hierarchy
+from taskqp.solvers.evaluation import checked_jacobian, clik_reference, set_based_value
+from tasks import SetBasedTask
 
 #: The set-based rows passed down are widened by this [rate units] on both sides. The solution
 #: of a level satisfies its constraints only to the solver's tolerance, and where a bound is
@@ -158,7 +158,9 @@ def _raise_non_finite(parts) -> None:
     for index, name, J, what, array in parts:
         for label, values in (("Jacobian", J), (what, array)):
             if not np.all(np.isfinite(values)):
-                raise SolverError(f"task {name!r} (level {index}) has a non-finite {label}: {values}", level=index)
+                raise SolverError(
+                    f"task {name!r} (level {index}) has a non-finite {label}: {values}", level=index
+                )
     raise SolverError("the task values overflowed when summed (a value is too large to be finite)")
 
 
@@ -296,10 +298,21 @@ def slack_of(C: np.ndarray, lower: np.ndarray, upper: np.ndarray, zeta: np.ndarr
 def minimum_norm_rows(nv: int, index: int) -> LevelRows:
     """The last level: zeta = 0 (the regularisation task; with H = W it picks the minimum
     W-norm solution among all the levels' optima)."""
-    return LevelRows(index=index, equality_names=("minimum-norm",), A=np.zeros((0, nv)), r=np.zeros(0), set_names=(), C=np.zeros((0, nv)), lower=np.zeros(0), upper=np.zeros(0))
+    return LevelRows(
+        index=index,
+        equality_names=("minimum-norm",),
+        A=np.zeros((0, nv)),
+        r=np.zeros(0),
+        set_names=(),
+        C=np.zeros((0, nv)),
+        lower=np.zeros(0),
+        upper=np.zeros(0),
+    )
 
 
-def assemble(rows: LevelRows, above: Constraints, zeta: np.ndarray, regularization: np.ndarray, limits: np.ndarray) -> LevelQP:
+def assemble(
+    rows: LevelRows, above: Constraints, zeta: np.ndarray, regularization: np.ndarray, limits: np.ndarray
+) -> LevelQP:
     """The QP of one level (module docstring), given the constraints of the levels above and
     their solution ``zeta``; ``regularization`` is rho (nv,), ``limits`` b (nv,) (inf = none).
     For the last, minimum-norm level pass its rows with ``regularization`` = W."""

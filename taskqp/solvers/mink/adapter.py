@@ -27,14 +27,21 @@ import time
 import numpy as np
 
 from robots.rotations import rpy_to_rotation
-from tasks import EndEffectorPose, EndEffectorPosition, JointLimit, MinimumAltitude, ObstacleDistance, VehicleAttitude
-from tasks.seabed import FlatSeabed
 from taskqp.errors import SolverError, TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
+from taskqp.simulation import DEFAULT_DT
 from taskqp.solvers.hqp.problem import evaluate
 from taskqp.solvers.mink.mujoco_model import CollisionSphere, qpos_of, robot_mjcf, zeta_from_qvel
 from taskqp.solvers.report import SolverReport
-from taskqp.simulation import DEFAULT_DT
+from tasks import (
+    EndEffectorPose,
+    EndEffectorPosition,
+    JointLimit,
+    MinimumAltitude,
+    ObstacleDistance,
+    VehicleAttitude,
+)
+from tasks.seabed import FlatSeabed
 
 #: Radius [m] of the sphere standing for a robot point in MuJoCo's distance queries.
 POINT_RADIUS = 1e-3
@@ -48,7 +55,14 @@ class MinkIK:
 
     name = "mink"
 
-    def __init__(self, hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, solver: str = "daqp", damping: float = MINK_DAMPING) -> None:
+    def __init__(
+        self,
+        hierarchy: Hierarchy,
+        *,
+        dt: float = DEFAULT_DT,
+        solver: str = "daqp",
+        damping: float = MINK_DAMPING,
+    ) -> None:
         try:
             import mink
             import mujoco
@@ -92,10 +106,22 @@ class MinkIK:
         if isinstance(task, (EndEffectorPose, EndEffectorPosition)):
             alpha = min(float(np.max(task.gain)) * self.dt, 1.0)
             orientation = 1.0 if isinstance(task, EndEffectorPose) else 0.0
-            self._tasks.append((task, mink.FrameTask("ee", "site", position_cost=1.0, orientation_cost=orientation, gain=alpha)))
+            self._tasks.append(
+                (
+                    task,
+                    mink.FrameTask("ee", "site", position_cost=1.0, orientation_cost=orientation, gain=alpha),
+                )
+            )
         elif isinstance(task, VehicleAttitude):
             alpha = min(float(np.max(task.gain)) * self.dt, 1.0)
-            self._tasks.append((task, mink.FrameTask("vehicle", "body", position_cost=0.0, orientation_cost=[1.0, 1.0, 0.0], gain=alpha)))
+            self._tasks.append(
+                (
+                    task,
+                    mink.FrameTask(
+                        "vehicle", "body", position_cost=0.0, orientation_cost=[1.0, 1.0, 0.0], gain=alpha
+                    ),
+                )
+            )
         elif isinstance(task, JointLimit):
             th = task.thresholds
             ranges[task.joint] = (
@@ -104,21 +130,38 @@ class MinkIK:
             )
         elif isinstance(task, ObstacleDistance) and task.thresholds.upper_safety is None:
             point = f"{task.name}_point"
-            spheres.append(CollisionSphere(point, POINT_RADIUS, (0.0, 0.0, 0.0) if task.point is None else task.point, task.frame))
+            spheres.append(
+                CollisionSphere(
+                    point, POINT_RADIUS, (0.0, 0.0, 0.0) if task.point is None else task.point, task.frame
+                )
+            )
             c = task.obstacle.centre
-            environment.append(f'<geom name="{task.name}_obstacle" type="sphere" size="{max(task.obstacle.radius, POINT_RADIUS):.17g}" pos="{c[0]:.17g} {c[1]:.17g} {c[2]:.17g}"/>')
+            radius = max(task.obstacle.radius, POINT_RADIUS)
+            environment.append(
+                f'<geom name="{task.name}_obstacle" type="sphere" size="{radius:.17g}" '
+                f'pos="{c[0]:.17g} {c[1]:.17g} {c[2]:.17g}"/>'
+            )
             pairs.append((point, f"{task.name}_obstacle", task))
-        elif isinstance(task, MinimumAltitude) and isinstance(task.seabed, FlatSeabed) and task.frame == "vehicle" and task.point is None:
+        elif (
+            isinstance(task, MinimumAltitude)
+            and isinstance(task.seabed, FlatSeabed)
+            and task.frame == "vehicle"
+            and task.point is None
+        ):
             point = f"{task.name}_point"
             spheres.append(CollisionSphere(point, POINT_RADIUS, (0.0, 0.0, 0.0), "vehicle"))
             depth = task.seabed.depth(0.0, 0.0)
             # NED: the seabed plane z = depth, its free side (local +z) pointing up (-z)
-            environment.append(f'<geom name="{task.name}_seabed" type="plane" size="0 0 1" pos="0 0 {depth:.17g}" quat="0 1 0 0"/>')
+            environment.append(
+                f'<geom name="{task.name}_seabed" type="plane" size="0 0 1" pos="0 0 {depth:.17g}" quat="0 1 0 0"/>'
+            )
             pairs.append((point, f"{task.name}_seabed", task))
         else:
             raise TaskqpError(
-                f"MinkIK cannot map task {task.name!r} ({type(task).__name__}); it maps EndEffectorPose, EndEffectorPosition, "
-                "VehicleAttitude, JointLimit, ObstacleDistance (lower bound) and MinimumAltitude (flat seabed, vehicle frame)"
+                f"MinkIK cannot map task {task.name!r} ({type(task).__name__}); it maps EndEffectorPose, "
+                f"EndEffectorPosition, "
+                "VehicleAttitude, JointLimit, ObstacleDistance (lower bound) and MinimumAltitude (flat "
+                "seabed, vehicle frame)"
             )
 
     @staticmethod
@@ -133,7 +176,9 @@ class MinkIK:
             if isinstance(task, VehicleAttitude):
                 desired, _ = task.reference(t)
                 R = rpy_to_rotation([desired[0], desired[1], state.rpy[2]])
-                frame_task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(R), state.position))
+                frame_task.set_target(
+                    mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(R), state.position)
+                )
                 continue
             desired, _ = task.reference(t)
             desired = np.asarray(desired, dtype=float)
@@ -153,16 +198,27 @@ class MinkIK:
         self._set_targets(state, t)
         try:
             qvel = self._mink.solve_ik(
-                self.configuration, [m for _, m in self._tasks], self.dt, self.qp_solver, damping=self.damping, limits=self.limits
+                self.configuration,
+                [m for _, m in self._tasks],
+                self.dt,
+                self.qp_solver,
+                damping=self.damping,
+                limits=self.limits,
             )
         except self._mink.exceptions.NoSolutionFound as err:
-            raise SolverError(f"mink found no solution ({self.qp_solver}): {err}", status="NoSolutionFound") from err
+            raise SolverError(
+                f"mink found no solution ({self.qp_solver}): {err}", status="NoSolutionFound"
+            ) from err
         zeta = zeta_from_qvel(self.robot, state, qvel)
         elapsed = time.perf_counter() - start
         if not np.all(np.isfinite(zeta)):
             raise SolverError("mink produced a non-finite solution")
         return SolverReport(
-            zeta=zeta, solver=f"mink-{self.qp_solver}", active=evaluation.active, task_errors=evaluation.task_errors, time_s=elapsed
+            zeta=zeta,
+            solver=f"mink-{self.qp_solver}",
+            active=evaluation.active,
+            task_errors=evaluation.task_errors,
+            time_s=elapsed,
         )
 
 

@@ -14,8 +14,8 @@ so ``qvel_from_zeta`` / ``zeta_from_qvel`` rotate the linear part.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -54,7 +54,10 @@ def _inertial() -> str:
 
 def _sphere(sphere: CollisionSphere) -> str:
     px, py, pz = sphere.point
-    return f'<geom name={quoteattr(sphere.name)} type="sphere" size="{sphere.radius:.17g}" pos="{px:.17g} {py:.17g} {pz:.17g}" contype="1" conaffinity="1"/>'
+    return (
+        f'<geom name={quoteattr(sphere.name)} type="sphere" size="{sphere.radius:.17g}" '
+        f'pos="{px:.17g} {py:.17g} {pz:.17g}" contype="1" conaffinity="1"/>'
+    )
 
 
 def robot_mjcf(robot: UVMS, *, joint_ranges=None, spheres: Sequence[CollisionSphere] = ()) -> str:
@@ -69,32 +72,59 @@ def robot_mjcf(robot: UVMS, *, joint_ranges=None, spheres: Sequence[CollisionSph
         raise TaskqpError(f"robot_mjcf needs an arm built from a DH table; {arm.name!r} came from a URDF")
     n = arm.n_joints
     if joint_ranges is None:
-        joint_ranges = [None if not (np.isfinite(lo) and np.isfinite(hi)) else (lo, hi) for lo, hi in zip(arm.lower, arm.upper)]
+        joint_ranges = [
+            None if not (np.isfinite(lo) and np.isfinite(hi)) else (lo, hi)
+            for lo, hi in zip(arm.lower, arm.upper)
+        ]
     if len(joint_ranges) != n:
         raise TaskqpError(f"joint_ranges must give {n} (lower, upper) pairs or None, got {len(joint_ranges)}")
     on_frame: dict[str | None, list[CollisionSphere]] = {}
     for sphere in spheres:
         on_frame.setdefault(sphere.frame, []).append(sphere)
-    robot_frames = {"vehicle", "base", "ee"} | {f"joint{i}" for i in range(1, n + 1)} | {f"link{i}" for i in range(1, n + 1)}
+    robot_frames = (
+        {"vehicle", "base", "ee"}
+        | {f"joint{i}" for i in range(1, n + 1)}
+        | {f"link{i}" for i in range(1, n + 1)}
+    )
     unknown = set(on_frame) - robot_frames - {None}
     if unknown:
-        raise TaskqpError(f"collision spheres on unknown frames {sorted(unknown)}; valid frames: {sorted(robot_frames)} or None (world)")
+        raise TaskqpError(
+            f"collision spheres on unknown frames {sorted(unknown)}; valid frames: "
+            f"{sorted(robot_frames)} or None (world)"
+        )
 
     ee = robot.arm.model.frames[robot.arm.model.getFrameId("ee")].placement  # in joint n's frame
-    lines = [f"<mujoco model={quoteattr(arm.name)}>", '<compiler angle="radian" autolimits="true"/>', "<worldbody>"]
+    lines = [
+        f"<mujoco model={quoteattr(arm.name)}>",
+        '<compiler angle="radian" autolimits="true"/>',
+        "<worldbody>",
+    ]
     lines += [_sphere(s) for s in on_frame.get(None, [])]
     closing = []
     if robot.floating:
-        lines += ['<body name="vehicle">', '<freejoint name="vehicle"/>', _inertial(), *(_sphere(s) for s in on_frame.get("vehicle", []))]
+        lines += [
+            '<body name="vehicle">',
+            '<freejoint name="vehicle"/>',
+            _inertial(),
+            *(_sphere(s) for s in on_frame.get("vehicle", [])),
+        ]
         closing.append("</body>")
-    lines += [f'<body name="base" {_pose_attributes(robot.mount)}>', _inertial(), *(_sphere(s) for s in on_frame.get("base", []))]
+    lines += [
+        f'<body name="base" {_pose_attributes(robot.mount)}>',
+        _inertial(),
+        *(_sphere(s) for s in on_frame.get("base", [])),
+    ]
     closing.append("</body>")
     placement = pin.SE3.Identity()
     for i in range(n):
         name = f"joint{i + 1}"
         limits = joint_ranges[i]
         extent = "" if limits is None else f' range="{float(limits[0]):.17g} {float(limits[1]):.17g}"'
-        lines += [f'<body name="{name}" {_pose_attributes(placement)}>', _inertial(), f'<joint name="{name}" type="hinge" axis="0 0 1"{extent}/>']
+        lines += [
+            f'<body name="{name}" {_pose_attributes(placement)}>',
+            _inertial(),
+            f'<joint name="{name}" type="hinge" axis="0 0 1"{extent}/>',
+        ]
         lines += [_sphere(s) for s in on_frame.get(name, [])]
         row = dh_transform(*arm.dh_rows[i])
         for s in on_frame.get(f"link{i + 1}", []):  # a point of DH frame i+1, in joint i+1's body
@@ -102,7 +132,10 @@ def robot_mjcf(robot: UVMS, *, joint_ranges=None, spheres: Sequence[CollisionSph
         placement = row
         closing.append("</body>")
     lines.append(f'<site name="ee" {_pose_attributes(ee)}/>')
-    lines += [_sphere(CollisionSphere(s.name, s.radius, ee.act(np.asarray(s.point, float)))) for s in on_frame.get("ee", [])]
+    lines += [
+        _sphere(CollisionSphere(s.name, s.radius, ee.act(np.asarray(s.point, float))))
+        for s in on_frame.get("ee", [])
+    ]
     lines += list(reversed(closing)) + ["</worldbody>", "</mujoco>"]
     return "\n".join(lines)
 

@@ -35,18 +35,18 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 from scipy.linalg import lapack
 
 from robots.validation import as_vector
-from tasks import EqualityTask, SetBasedTask, Side
-from taskqp.solvers.damping.base import RANK_TOLERANCE, DampingInput, DampingStrategy, default_damping
 from taskqp.errors import SolverError, TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
+from taskqp.solvers.damping.base import RANK_TOLERANCE, DampingInput, DampingStrategy, default_damping
 from taskqp.solvers.report import SolverReport
+from tasks import EqualityTask, SetBasedTask, Side
 
 SEARCHES = ("fast", "exhaustive")
 SATURATIONS = ("scale", "null-space")
@@ -69,7 +69,9 @@ class _ActiveSet:
     side: Side
 
 
-def _stack_level(block: tuple[np.ndarray, np.ndarray] | None, on: list[_ActiveSet]) -> tuple[np.ndarray, np.ndarray] | None:
+def _stack_level(
+    block: tuple[np.ndarray, np.ndarray] | None, on: list[_ActiveSet]
+) -> tuple[np.ndarray, np.ndarray] | None:
     """(rows, rates) of one level: its equality block and the set-based tasks kept on there."""
     if not on:
         return block
@@ -154,7 +156,7 @@ class STPIK:
 
     @staticmethod
     def _resolve_damping(damping):
-        """A strategy, a registered name (``taskqp.solvers.damping.strategies.STRATEGIES``), or a list of either per level."""
+        """A strategy, a registered name (``damping.strategies.STRATEGIES``), or a list of either per level."""
         from taskqp.solvers.damping.strategies import make_damping
 
         if damping is None:
@@ -169,12 +171,17 @@ class STPIK:
         strategies = self._damping if isinstance(self._damping, (list, tuple)) else [self._damping]
         for strategy in strategies:
             if not isinstance(strategy, DampingStrategy):
-                raise TaskqpError(f"damping must be a taskqp.solvers.damping.base.DampingStrategy (or one per level), got {strategy!r}")
+                raise TaskqpError(
+                    f"damping must be a taskqp.solvers.damping.base.DampingStrategy (or one per level), got "
+                    f"{strategy!r}"
+                )
 
     def _damping_for(self, level: int) -> DampingStrategy:
         if self._per_level:
             if level >= len(self._damping):
-                raise TaskqpError(f"damping gives {len(self._damping)} strategies but the hierarchy has level {level}")
+                raise TaskqpError(
+                    f"damping gives {len(self._damping)} strategies but the hierarchy has level {level}"
+                )
             return self._damping[level]
         return self._damping
 
@@ -182,7 +189,10 @@ class STPIK:
     def _plan(self) -> list[list[tuple]]:
         """Per level, the enabled tasks as (task, is_set_based), rebuilt when the hierarchy changes."""
         if self._plan_version != self.hierarchy.version:
-            self._plan_cache = [[(task, isinstance(task, SetBasedTask)) for task in level] for level in self.hierarchy.enabled_levels()]
+            self._plan_cache = [
+                [(task, isinstance(task, SetBasedTask)) for task in level]
+                for level in self.hierarchy.enabled_levels()
+            ]
             self._plan_version = self.hierarchy.version
         return self._plan_cache
 
@@ -224,7 +234,10 @@ class STPIK:
     def _checked_jacobian(self, task, state, level: int) -> np.ndarray:
         J = task.jacobian(state)
         if J.shape != (task.dim, self.robot.nv):
-            raise SolverError(f"task {task.name!r} returned a Jacobian of shape {J.shape}, expected ({task.dim}, {self.robot.nv})", level=level)
+            raise SolverError(
+                f"task {task.name!r} returned a Jacobian of shape {J.shape}, expected ({task.dim}, {self.robot.nv})",
+                level=level,
+            )
         return J * self._w_inv_sqrt if self._weighted else J
 
     def _raise_non_finite(self, state, t: float) -> None:
@@ -236,11 +249,16 @@ class STPIK:
                     parts["reference rate"] = task.reference_rate(state, t)
                 for what, array in parts.items():
                     if not np.all(np.isfinite(array)):
-                        raise SolverError(f"task {task.name!r} (level {level}) has a non-finite {what}: {array}", level=level)
+                        raise SolverError(
+                            f"task {task.name!r} (level {level}) has a non-finite {what}: {array}",
+                            level=level,
+                        )
         raise SolverError("a task produced NaN/inf (not reproducible on re-evaluation)")
 
     # ------------------------------------------------------------------ one level
-    def _level_step(self, level: int, rows: np.ndarray, rates: np.ndarray, parent: _Node, need_projector: bool) -> _Node:
+    def _level_step(
+        self, level: int, rows: np.ndarray, rates: np.ndarray, parent: _Node, need_projector: bool
+    ) -> _Node:
         """Eq. (2.48): y_i = y_{i-1} + (J_i N_{i-1})^{+lambda} (r_i - J_i y_{i-1}); N_i = N_{i-1} - V_r V_r^T."""
         if parent.N is None:  # nothing above: N = I, y = 0
             A, residual = rows, rates
@@ -265,7 +283,9 @@ class STPIK:
             U, s, Vt, info = lapack.dgesdd(A, full_matrices=0)
             if info != 0:
                 raise SolverError(f"SVD failed at level {level} (LAPACK dgesdd info={info})", level=level)
-        result = strategy.solve(DampingInput(U, s, Vt, residual, self.max_norm, parent.y, self._limits_y, level))
+        result = strategy.solve(
+            DampingInput(U, s, Vt, residual, self.max_norm, parent.y, self._limits_y, level)
+        )
         y = parent.y + result.step
         N = parent.N
         if need_projector:
@@ -392,10 +412,18 @@ class STPIK:
             if visit(all_eligible)[0]:
                 starts.append(list(all_eligible))
             else:
-                neighbour = best_of([tuple(False if i == k else f for i, f in enumerate(all_eligible)) for k in eligible])
+                neighbour = best_of(
+                    [tuple(False if i == k else f for i, f in enumerate(all_eligible)) for k in eligible]
+                )
                 if neighbour is not None:
                     starts.append(list(neighbour))
-            found = best_of([f for f in (self._grow_and_prune(visit, start, eligible) for start in starts) if f is not None])
+            found = best_of(
+                [
+                    f
+                    for f in (self._grow_and_prune(visit, start, eligible) for start in starts)
+                    if f is not None
+                ]
+            )
         if found is None:
             found = self._grow_and_prune(visit, [False] * j, list(range(j)))
         if found is None:
@@ -442,13 +470,17 @@ class STPIK:
             y[j], keep[j] = value, 0.0
         node = _Node(y, np.diag(keep), ())
         on = [a for a, f in zip(active, flags) if f]
-        blocks = [(i, _stack_level(equality[i], [a for a in on if a.level == i])) for i in range(len(equality))]
+        blocks = [
+            (i, _stack_level(equality[i], [a for a in on if a.level == i])) for i in range(len(equality))
+        ]
         blocks = [(i, stacked) for i, stacked in blocks if stacked is not None]
         for i, (rows, rates) in blocks:
             node = self._level_step(i, rows, rates, node, need_projector=i != blocks[-1][0])
         return node
 
-    def _saturate_in_null_space(self, equality, active, flags, zeta: np.ndarray) -> tuple[np.ndarray, tuple[int, ...]]:
+    def _saturate_in_null_space(
+        self, equality, active, flags, zeta: np.ndarray
+    ) -> tuple[np.ndarray, tuple[int, ...]]:
         """Saturation in the null space (after Flacco, De Luca, Khatib 2012, simplified): hold the
         component furthest over its limit at the limit, re-solve the chosen branch with the
         remaining components, repeat. The result is kept only if it still moves every active

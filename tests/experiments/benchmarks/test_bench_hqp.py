@@ -2,8 +2,8 @@
 
 from experiments.benchmarks.problems import jaco2_problem, uvms_problem
 from taskqp import STPIK
-from taskqp.tools import cli
 from taskqp.solvers.hqp.backends import BACKENDS
+from taskqp.tools import cli
 
 
 def test_bench_problems_activate_a_joint_limit_on_part_of_the_run():

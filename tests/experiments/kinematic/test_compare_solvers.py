@@ -25,13 +25,32 @@ def test_outside_start_lies_between_safety_and_physical():
     lo, hi = scene.physical[past[0]]
     assert lo < q[past[0]] < hi
     robot = make_robot(scene.robot)
-    assert build_hierarchy(scene, robot).task(f"joint_limit_{past[0]}").crossed(start_state(scene, robot)) is not None
+    assert (
+        build_hierarchy(scene, robot).task(f"joint_limit_{past[0]}").crossed(start_state(scene, robot))
+        is not None
+    )
 
 
 def test_compare_solvers_short_setting(tmp_path, capsys):
     """3 scenes of 2 s: summary.json with every solver, both figures, the printed table, and
     the HQP backends reaching the same final errors scene by scene."""
-    assert cli.main(["run", "compare-solvers", "--out", str(tmp_path), "--scenes", "3", "--duration", "2", "--workers", "1"]) == 0
+    assert (
+        cli.main(
+            [
+                "run",
+                "compare-solvers",
+                "--out",
+                str(tmp_path),
+                "--scenes",
+                "3",
+                "--duration",
+                "2",
+                "--workers",
+                "1",
+            ]
+        )
+        == 0
+    )
     out_dir = tmp_path / "compare-solvers"
     summary = json.loads((out_dir / "summary.json").read_text())
     assert summary["scenes"] == 3 and set(summary["solvers"]) == set(SOLVERS)
@@ -44,5 +63,9 @@ def test_compare_solvers_short_setting(tmp_path, capsys):
     for figure in ("time_per_step.png", "violations.png"):
         assert (out_dir / figure).stat().st_size > 1000
     for scene in summary["per_scene"]:
-        errors = [m["final_position_error_m"] for n, m in scene["runs"].items() if n.startswith("hqp-") and "failed" not in m]
+        errors = [
+            m["final_position_error_m"]
+            for n, m in scene["runs"].items()
+            if n.startswith("hqp-") and "failed" not in m
+        ]
         assert len(errors) == 5 and max(errors) - min(errors) < 1e-3, errors

@@ -10,8 +10,8 @@ from experiments.kinematic.dls_comparison import STRATEGIES, THESIS_TABLE_4_1, d
 from experiments.kinematic.dls_metrics import CHATTER_ACCELERATION, excess_error, reversals
 from experiments.kinematic.dls_protocol import TrapezoidalLine, run_clik
 from taskqp import TaskqpError
-from taskqp.tools import cli
 from taskqp.solvers.damping.strategies import make_damping
+from taskqp.tools import cli
 
 
 def test_trapezoidal_line_goes_from_start_to_goal_at_rest():
@@ -36,7 +36,14 @@ def test_clik_tracks_a_reachable_line(jaco2):
     """The undamped CLIK keeps the end effector within a millimetre of a short reachable line."""
     q0 = np.array([0.0, 0.5, 0.0, 1.5, 0.0, 0.5, 0.0])
     x0 = jaco2.frame_pose(jaco2.state(q=q0))[0]
-    log = run_clik(jaco2, q0, TrapezoidalLine(x0, x0 + [0.05, -0.05, 0.05], 2.0), make_damping("none"), dt=0.01, duration=2.0)
+    log = run_clik(
+        jaco2,
+        q0,
+        TrapezoidalLine(x0, x0 + [0.05, -0.05, 0.05], 2.0),
+        make_damping("none"),
+        dt=0.01,
+        duration=2.0,
+    )
     assert log.qdot.shape == (200, 7) and log.error_norm.max() < 1e-3
 
 
@@ -66,23 +73,47 @@ def test_excess_error_ignores_the_unreachable_part():
 def test_differences_skip_cells_the_thesis_did_not_evaluate():
     """Only cells with a thesis value are compared; '-' cells never count as disagreements."""
     row = {"algorithm": "Maciejewski", "case": 1, "I": "No", "II": "No", "III": "Yes", "IV": "Yes"}
-    assert differences([row]) == [{"algorithm": "Maciejewski", "case": 1, "metric": "III", "measured": "Yes", "thesis": "No"}]
+    assert differences([row]) == [
+        {"algorithm": "Maciejewski", "case": 1, "metric": "III", "measured": "Yes", "thesis": "No"}
+    ]
 
 
 def test_dls_comparison_short_run_writes_the_tables_and_figures(tmp_path):
-    """A short run writes summary.json with measured and thesis tables, the differing cells, and one figure per strategy and case."""
-    argv = ["run", "dls-comparison", "--out", str(tmp_path), "--duration", "1.0", "--dt", "0.05", "--strategies", "baerlocher,per-joint"]
+    """A short run writes summary.json: measured and thesis tables, differing cells, a figure per strategy and case."""
+    argv = [
+        "run",
+        "dls-comparison",
+        "--out",
+        str(tmp_path),
+        "--duration",
+        "1.0",
+        "--dt",
+        "0.05",
+        "--strategies",
+        "baerlocher,per-joint",
+    ]
     assert cli.main(argv) == 0
     out = tmp_path / "dls-comparison"
     summary = json.loads((out / "summary.json").read_text())
-    assert [(row["strategy"], row["case"]) for row in summary["table"]] == [("baerlocher", 1), ("baerlocher", 2), ("per-joint", 1), ("per-joint", 2)]
+    assert [(row["strategy"], row["case"]) for row in summary["table"]] == [
+        ("baerlocher", 1),
+        ("baerlocher", 2),
+        ("per-joint", 1),
+        ("per-joint", 2),
+    ]
     for row in summary["table"]:
         assert {row[m] for m in ("I", "II", "III", "IV")} <= {"Yes", "No"}
     assert len(summary["thesis_table_4_1"]) == 2 * len(THESIS_TABLE_4_1)
     assert all(cell["algorithm"] == "Baerlocher" for cell in summary["differences"])
     assert set(summary["metrics"]["per-joint"]) == {"case1", "case2", "iv_x_d1", "iv_x_d2"}
     assert summary["robot"]["arm"] == robots.arms.jaco2_7dof_curved().name
-    for name in ("baerlocher-case1.png", "baerlocher-case2.png", "per-joint-case1.png", "per-joint-case2.png", "independence.png"):
+    for name in (
+        "baerlocher-case1.png",
+        "baerlocher-case2.png",
+        "per-joint-case1.png",
+        "per-joint-case2.png",
+        "independence.png",
+    ):
         assert (out / name).stat().st_size > 1000
     assert "Per-joint limits" in summary["table_text"]
 

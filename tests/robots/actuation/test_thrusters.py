@@ -86,7 +86,9 @@ def test_current_degradation_follows_eq_3_25():
     layout = robots.bluerov2_heavy_layout()
     nu_r = np.array([-0.2, -0.2, 0, 0, 0, 0])
     speeds = axial_speeds(layout, nu_r)
-    assert np.allclose(speeds[:4], [0.0, -0.4 / np.sqrt(2), 0.4 / np.sqrt(2), 0.0]) and np.allclose(speeds[4:], 0.0)
+    assert np.allclose(speeds[:4], [0.0, -0.4 / np.sqrt(2), 0.4 / np.sqrt(2), 0.0]) and np.allclose(
+        speeds[4:], 0.0
+    )
 
 
 def test_k_eq_is_identity_when_gains_are_known():

@@ -7,8 +7,14 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import robots
-from robots.vehicle.hydrodynamics import coriolis_force, coriolis_matrix, kinetic_energy, restoring_force, restoring_force_rpy
 from robots.rotations import euler_rate_matrix, quaternion_to_rpy, rpy_to_quaternion, rpy_to_rotation
+from robots.vehicle.hydrodynamics import (
+    coriolis_force,
+    coriolis_matrix,
+    kinetic_energy,
+    restoring_force,
+    restoring_force_rpy,
+)
 from robots.vehicle.model import QUATERNION, TWIST, quaternion_rate, rk4_step
 
 #: Tolerances named once.
@@ -38,7 +44,9 @@ def neutral(vehicle: robots.VehicleParameters) -> robots.VehicleParameters:
     return replace(vehicle, volume=vehicle.mass / vehicle.rho)
 
 
-def simulate(plant: robots.Plant, x: np.ndarray, u: np.ndarray, current: np.ndarray, seconds: float) -> np.ndarray:
+def simulate(
+    plant: robots.Plant, x: np.ndarray, u: np.ndarray, current: np.ndarray, seconds: float
+) -> np.ndarray:
     for _ in range(int(round(seconds / DT))):
         x = plant.step(x, u, current, DT)
     return x
@@ -97,7 +105,9 @@ def test_steady_surge_speed_is_the_root_of_the_damping_law():
 def test_vehicle_drifts_with_the_current():
     """Unactuated and neutrally buoyant, the hull ends up moving with the inertial current (nu_r -> 0)."""
     # linear damping on every axis, so that nu_r decays exponentially (the preset has none in sway)
-    hull = replace(neutral(robots.bluerov2_heavy()), linear_damping=np.array([13.7, 13.7, 33.0, 0.8, 0.8, 0.8]))
+    hull = replace(
+        neutral(robots.bluerov2_heavy()), linear_damping=np.array([13.7, 13.7, 33.0, 0.8, 0.8, 0.8])
+    )
     plant = robots.Plant(hull, robots.DirectWrench())
     current = np.array([0.2, 0.2, 0.0])
     x = simulate(plant, plant.initial_state(rpy=[0.0, 0.0, 0.7]), np.zeros(6), current, 40.0)
@@ -113,7 +123,11 @@ def test_restoring_force_quaternion_form_matches_euler_form():
     for _ in range(20):
         rpy = rng.uniform(-1.2, 1.2, 3)
         R = rpy_to_rotation(rpy)
-        assert np.allclose(restoring_force(v.weight, v.buoyancy, v.r_g, v.r_b, R), restoring_force_rpy(v.weight, v.buoyancy, v.r_g, v.r_b, rpy), atol=1e-9)
+        assert np.allclose(
+            restoring_force(v.weight, v.buoyancy, v.r_g, v.r_b, R),
+            restoring_force_rpy(v.weight, v.buoyancy, v.r_g, v.r_b, rpy),
+            atol=1e-9,
+        )
 
 
 def test_quaternion_kinematics_agree_with_euler_rates():
@@ -128,7 +142,11 @@ def test_quaternion_kinematics_agree_with_euler_rates():
     t = 0.0
     for _ in range(500):
         # time-varying omega: RK4 on the augmented state [t, q]
-        y = rk4_step(lambda y: np.concatenate(([1.0], np.zeros(2), quaternion_rate(y[3:7], omega(y[0])), np.zeros(6))), np.concatenate(([t], np.zeros(2), q, np.zeros(6))), DT)
+        y = rk4_step(
+            lambda y: np.concatenate(([1.0], np.zeros(2), quaternion_rate(y[3:7], omega(y[0])), np.zeros(6))),
+            np.concatenate(([t], np.zeros(2), q, np.zeros(6))),
+            DT,
+        )
         t, q = y[0], y[3:7]
     assert np.allclose(quaternion_to_rpy(q), euler.y[:, -1], atol=1e-8)
 
@@ -139,14 +157,18 @@ def test_position_kinematics_follow_eq_2_10():
     speed, rate = 0.5, 0.2
     # a steady turn needs the centripetal force: apply the Coriolis wrench that holds nu constant
     nu = np.array([speed, 0, 0, 0, 0, rate])
-    tau = coriolis_force(plant.vehicle.rigid_body_mass_matrix, nu) + coriolis_force(plant.vehicle.added_mass, nu)
+    tau = coriolis_force(plant.vehicle.rigid_body_mass_matrix, nu) + coriolis_force(
+        plant.vehicle.added_mass, nu
+    )
     x = plant.initial_state(nu=nu)
     steps = 1500
     for _ in range(steps):
         x = plant.step(x, tau, np.zeros(3), DT)
     t = steps * DT
     assert np.allclose(x[TWIST], nu, atol=1e-9)
-    assert np.allclose(x[:3], [speed / rate * np.sin(rate * t), speed / rate * (1.0 - np.cos(rate * t)), 0.0], atol=1e-9)
+    assert np.allclose(
+        x[:3], [speed / rate * np.sin(rate * t), speed / rate * (1.0 - np.cos(rate * t)), 0.0], atol=1e-9
+    )
 
 
 def test_vehicle_parameters_reject_bad_input():
@@ -170,7 +192,9 @@ def test_gauss_markov_current_is_seeded_and_centred():
     current = robots.OceanCurrent(mean=[0.2, 0.2, 0.0], mu=0.05, sigma=0.005, seed=3)
     a, b = current.sample(20000, 0.1), current.sample(20000, 0.1)
     assert np.array_equal(a, b)
-    assert not np.array_equal(a, robots.OceanCurrent(mean=[0.2, 0.2, 0.0], mu=0.05, sigma=0.005, seed=4).sample(20000, 0.1))
+    assert not np.array_equal(
+        a, robots.OceanCurrent(mean=[0.2, 0.2, 0.0], mu=0.05, sigma=0.005, seed=4).sample(20000, 0.1)
+    )
     stationary_std = 0.005 / np.sqrt(2 * 0.05)
     assert np.all(np.abs(a.mean(axis=0) - [0.2, 0.2, 0.0]) < 3 * stationary_std)
     assert np.all(a.std(axis=0) < 2 * stationary_std)

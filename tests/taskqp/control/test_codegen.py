@@ -32,10 +32,16 @@ def configurations():
     full = adaptive_law(heavy)
     full_law = type(full)("full", K_s=full.K_s, K_theta=np.full(27, 50.0), lambda_p=1.0, lambda_o=1.0)
     return {
-        "adaptive-full/yoerger": ClosedLoop(heavy, full_law, robots.ThrusterDynamics(layout, robots.t200(k1=0.9, k2=-0.5), k_inf_hat=2.2)),
+        "adaptive-full/yoerger": ClosedLoop(
+            heavy, full_law, robots.ThrusterDynamics(layout, robots.t200(k1=0.9, k2=-0.5), k_inf_hat=2.2)
+        ),
         "adaptive-3.18/ideal": ClosedLoop(heavy, adaptive_law(heavy), robots.IdealThrusters(layout, 12.0)),
-        "pid/direct/girona": ClosedLoop(robots.girona500(), PID(K_P=50.0, K_I=5.0, K_D=80.0, integral_limit=3.0)),
-        "pi-3.47/rexrov": ClosedLoop(robots.rexrov(), VelocityPI(K_P=3000.0, K_I=300.0, integral_limit=500.0)),
+        "pid/direct/girona": ClosedLoop(
+            robots.girona500(), PID(K_P=50.0, K_I=5.0, K_D=80.0, integral_limit=3.0)
+        ),
+        "pi-3.47/rexrov": ClosedLoop(
+            robots.rexrov(), VelocityPI(K_P=3000.0, K_I=300.0, integral_limit=500.0)
+        ),
     }
 
 
@@ -47,9 +53,14 @@ CONFIGURATIONS = configurations()
 def test_compiled_vm_and_numpy_agree(name, cache):
     """The compiled library, the CasADi VM and the numpy implementation give the same run to 1e-10."""
     loop = CONFIGURATIONS[name]
-    x0 = loop.initial_state(position=[0.1, -0.1, 0.0], rpy=[0.05, 0.0, -0.1], nu=[0.05, 0.0, 0.02, 0.0, 0.01, 0.0])
+    x0 = loop.initial_state(
+        position=[0.1, -0.1, 0.0], rpy=[0.05, 0.0, -0.1], nu=[0.05, 0.0, 0.02, 0.0, 0.01, 0.0]
+    )
     current = np.array([0.2, 0.2, 0.0])
-    runs = {backend: loop.simulate(x0, references(), current, backend=backend, chunk=128, cache=cache) for backend in ("compiled", "vm", "numpy")}
+    runs = {
+        backend: loop.simulate(x0, references(), current, backend=backend, chunk=128, cache=cache)
+        for backend in ("compiled", "vm", "numpy")
+    }
     assert runs["compiled"].backend == "compiled" and runs["vm"].backend == "vm"
     scale = max(1.0, np.abs(runs["numpy"].y).max())
     for backend in ("compiled", "vm"):

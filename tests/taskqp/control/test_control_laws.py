@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import robots
-from robots.vehicle.hydrodynamics import restoring_force
 from robots.rotations import rpy_to_rotation
+from robots.vehicle.hydrodynamics import restoring_force
 from robots.vehicle.model import VehicleModel
 from taskqp.control import PID, AdaptiveLaw, ClosedLoop, VelocityPI, regressor, true_parameters
 from taskqp.control.references import Segment, attitude_excitation, pose_references
@@ -36,7 +36,9 @@ def test_persistent_regressor_reproduces_restoring_force_and_inertial_disturbanc
         R = rpy_to_rotation(rng.uniform(-1, 1, 3))
         expected = restoring_force(v.weight, v.buoyancy, v.r_g, v.r_b, R) + np.r_[R.T @ F, R.T @ Mo]
         assert np.allclose(regressor("persistent").matrix(R.T) @ theta, expected, atol=TOL)
-        assert np.allclose(regressor("further_reduced").matrix(R.T), regressor("persistent").matrix(R.T)[:, :6])
+        assert np.allclose(
+            regressor("further_reduced").matrix(R.T), regressor("persistent").matrix(R.T)[:, :6]
+        )
 
 
 def test_full_regressor_is_the_inverse_dynamics():
@@ -75,7 +77,9 @@ def test_adaptive_estimates_converge_under_persistent_excitation(cache):
     """Roll/pitch excitation (+-0.8 rad) in a current: the (3.22) estimates reach GB and F = -d nu_c + [0, 0, F_z]."""
     hull = isotropic_hull()
     tuned = adaptive_law(hull, bandwidth=2.0, regressor="further_reduced")
-    K_theta = tuned.K_theta * np.r_[np.full(3, 1.0 / 0.3), np.ones(3)]  # slower on GB: averages the excitation
+    K_theta = (
+        tuned.K_theta * np.r_[np.full(3, 1.0 / 0.3), np.ones(3)]
+    )  # slower on GB: averages the excitation
     law = AdaptiveLaw("further_reduced", K_s=tuned.K_s, K_theta=K_theta, lambda_p=2.0, lambda_o=2.0)
     loop = ClosedLoop(hull, law)
     refs = attitude_excitation(200.0, 0.01, 0.8, periods=(30.0, 41.0))
@@ -113,7 +117,9 @@ def test_velocity_only_variant_tracks_velocity(cache):
     """Eq. (3.47): s = nu_d - nu; a constant surge reference is tracked with s -> 0 (Girona 500, §3.4.1 gains)."""
     v = robots.girona500()
     rates = np.array([20, 20, 20, 40, 40, 20, 20, 20, 50.0])  # §3.4.1's K_theta read as adaptation rates
-    law = AdaptiveLaw("persistent", K_s=[333.33, 416, 555, 350, 175, 176], K_theta=1.0 / rates, velocity_only=True)
+    law = AdaptiveLaw(
+        "persistent", K_s=[333.33, 416, 555, 350, 175, 176], K_theta=1.0 / rates, velocity_only=True
+    )
     loop = ClosedLoop(v, law)
     refs = hold(60.0)
     refs[:, 7] = 0.3

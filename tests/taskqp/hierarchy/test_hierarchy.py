@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-import tasks
 import taskqp
+import tasks
 from taskqp import Hierarchy, TaskqpError, load_hierarchy
 from taskqp.hierarchy.toml_io import bundled_hierarchies
 
@@ -110,11 +110,20 @@ enabled = false
 @pytest.mark.parametrize(
     "text, message",
     [
-        ('[[level]]\ntasks = [{ type = "JointLimt", joint = 1, lower = 0, upper = 1 }]', r"level 1, line 1, task 1: unknown type 'JointLimt'; valid types: .*JointLimit"),
-        ('[[level]]\ntasks = [{ type = "JointLimit", joint = 1, lower = 0, uper = 1 }]', r"level 1, line 1, task 1 \(JointLimit\): .*uper.*its parameters: joint, lower, upper"),
-        ('[[level]]\ntasks = [{ type = "JointLimit", joint = 1, lower = 1, upper = 0 }]', r"task 1 \(JointLimit\): .*physical <= safety <= activation|below the upper"),
+        (
+            '[[level]]\ntasks = [{ type = "JointLimt", joint = 1, lower = 0, upper = 1 }]',
+            r"level 1, line 1, task 1: unknown type 'JointLimt'; valid types: .*JointLimit",
+        ),
+        (
+            '[[level]]\ntasks = [{ type = "JointLimit", joint = 1, lower = 0, uper = 1 }]',
+            r"level 1, line 1, task 1 \(JointLimit\): .*uper.*its parameters: joint, lower, upper",
+        ),
+        (
+            '[[level]]\ntasks = [{ type = "JointLimit", joint = 1, lower = 1, upper = 0 }]',
+            r"task 1 \(JointLimit\): .*physical <= safety <= activation|below the upper",
+        ),
         ("[[level]]\n", "a level needs at least one task"),
-        ('[[level]]\ntasks = [{ joint = 1 }]', "expected a table with a 'type' key"),
+        ("[[level]]\ntasks = [{ joint = 1 }]", "expected a table with a 'type' key"),
         ("levels = 3", r"unknown top-level key\(s\) \['levels'\]"),
         ("[[level]\n", "not valid TOML"),
     ],

@@ -4,8 +4,17 @@ simulated time."""
 import numpy as np
 import pytest
 
-from experiments.planning.planner_scenes import WORKSPACE, TABLE, end_effector, jaco2, moved_onto, start_pose
-from taskqp.planning import BackgroundPlanner, GlobalPlanner, LoopConfig, ReplanConfig, Scene, ScriptedPerception, TaskSuite, run_combined
+from experiments.planning.planner_scenes import TABLE, WORKSPACE, end_effector, jaco2, moved_onto, start_pose
+from taskqp.planning import (
+    BackgroundPlanner,
+    GlobalPlanner,
+    LoopConfig,
+    ReplanConfig,
+    Scene,
+    ScriptedPerception,
+    TaskSuite,
+    run_combined,
+)
 from taskqp.planning.margins import clearance_history
 from taskqp.planning.suite import JACO2_POINTS
 
@@ -31,7 +40,17 @@ def test_the_background_planner_hands_over_a_replan_without_the_loop_missing_a_d
     measured and reported by the experiments, not asserted here.)"""
     q0, goal, perception, initial = intrusion
     loop = LoopConfig(clock="simulated", duration=initial.duration + 4.0)
-    result = run_combined(arm, TaskSuite(), perception, q0, goal, robot_factory=jaco2, loop_config=loop, replan_config=ReplanConfig(optimise=False), seed=1)
+    result = run_combined(
+        arm,
+        TaskSuite(),
+        perception,
+        q0,
+        goal,
+        robot_factory=jaco2,
+        loop_config=loop,
+        replan_config=ReplanConfig(optimise=False),
+        seed=1,
+    )
     replans = [h for h in result.handovers if h.kind == "replan"]
     assert replans, [r.kind for r in result.replies]
     caused = [r for r in result.replies if r.kind == "replan"]

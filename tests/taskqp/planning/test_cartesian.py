@@ -3,12 +3,14 @@ written here (independent of OMPL's checker and of the scene module), and a seed
 
 import numpy as np
 import pytest
-
 from planning_geometry import dense, min_distance
+
 from taskqp.planning import Box, CartesianConfig, CartesianPlanner, KeepOut, Plane, Scene, Sphere, Workspace
 
 WORKSPACE = Workspace([-0.2, -0.9, 0.0], [0.9, 0.9, 1.0])
 TABLE = Plane("table", [0, 0, 0], [0, 0, 1])
+
+
 def _random_scene(rng):
     start, goal = np.array([0.4, -0.5, 0.35]), np.array([0.4, 0.5, 0.35])
     obstacles = []
@@ -32,7 +34,10 @@ def test_returned_paths_never_intersect_an_obstacle(seed):
         obstacle, table = min_distance(dense(path), scene)
         assert obstacle > 0.0 and table > 0.0
     points = dense(result.smoothed)
-    away = np.minimum(np.linalg.norm(points - start, axis=1), np.linalg.norm(points - goal, axis=1)) > CartesianConfig().escape
+    away = (
+        np.minimum(np.linalg.norm(points - start, axis=1), np.linalg.norm(points - goal, axis=1))
+        > CartesianConfig().escape
+    )
     obstacle, _ = min_distance(points[away], scene)
     assert obstacle >= result.check_margin - 1e-9
     assert np.allclose(result.smoothed[0], start) and np.allclose(result.smoothed[-1], goal)
@@ -53,7 +58,10 @@ def test_keep_out_spheres_are_avoided_like_obstacles():
     keep_out = KeepOut((0.4, 0.0, 0.4), 0.05)
     result = CartesianPlanner().plan(start, goal, scene, seed=1, keep_out=(keep_out,))
     assert result.ok
-    assert np.linalg.norm(dense(result.smoothed) - np.array(keep_out.centre), axis=1).min() > keep_out.radius + 0.1
+    assert (
+        np.linalg.norm(dense(result.smoothed) - np.array(keep_out.centre), axis=1).min()
+        > keep_out.radius + 0.1
+    )
 
 
 def test_a_start_inside_an_obstacle_is_a_clear_failure():

@@ -1,10 +1,18 @@
 """The global planner and the combined planner against STPIK alone (§5.1)."""
 
 import numpy as np
+from planning_geometry import dense, min_distance
 
 from experiments.planning.planner_scenes import WORKSPACE, end_effector, jaco2_scene, start_pose, trap_problem
-from planning_geometry import dense, min_distance
-from taskqp.planning import GlobalPlanner, ScriptedPerception, Scene, Sphere, TaskSuite, run_combined, run_stpik_alone
+from taskqp.planning import (
+    GlobalPlanner,
+    Scene,
+    ScriptedPerception,
+    Sphere,
+    TaskSuite,
+    run_combined,
+    run_stpik_alone,
+)
 from taskqp.planning.margins import clearance_history, reached
 from taskqp.planning.suite import JACO2_POINTS
 
@@ -51,7 +59,9 @@ def test_the_planned_trajectory_carries_the_checked_motion(arm):
     r = result.trajectory
     assert np.allclose(r.positions[0], end_effector(arm, q0)) and np.allclose(r.goal, goal)
     assert np.allclose(r.planned_q(0.0), q0) and r.plan_t[-1] >= r.end_time
-    assert {"rrt_connect_s", "shortcut_s", "smoothing_s", "time_law_s", "ik_check_s"} <= set(result.stage_times)
+    assert {"rrt_connect_s", "shortcut_s", "smoothing_s", "time_law_s", "ik_check_s"} <= set(
+        result.stage_times
+    )
 
 
 def test_the_global_planners_trajectory_never_intersects_an_obstacle(arm):

@@ -4,7 +4,17 @@ import numpy as np
 import pytest
 
 from experiments.planning.planner_scenes import WORKSPACE, end_effector, start_pose
-from taskqp.planning import DeltaTEstimator, GlobalPlanner, Observation, ReplanConfig, Replanner, Scene, Sphere, TaskSuite, find_violation
+from taskqp.planning import (
+    DeltaTEstimator,
+    GlobalPlanner,
+    Observation,
+    ReplanConfig,
+    Replanner,
+    Scene,
+    Sphere,
+    TaskSuite,
+    find_violation,
+)
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +43,9 @@ def test_an_obstacle_moved_onto_the_path_triggers_a_replan_from_t_b(setting):
     reply = Replanner(planner, goal, r, ReplanConfig(optimise=False)).handle(_observation(r, scene, t_A))
     assert reply.kind == "replan" and reply.switch_time == pytest.approx(t_A + 0.3)
     new = reply.trajectory
-    assert new.t0 == pytest.approx(reply.switch_time) and np.allclose(new.positions[0], r(reply.switch_time)[0])
+    assert new.t0 == pytest.approx(reply.switch_time) and np.allclose(
+        new.positions[0], r(reply.switch_time)[0]
+    )
     assert new.ident == r.ident + 1
     assert find_violation(new, scene, new.t0, {"ee": 0.095, "wrist": 0.095, "elbow": 0.095}) is None
 
@@ -41,7 +53,9 @@ def test_an_obstacle_moved_onto_the_path_triggers_a_replan_from_t_b(setting):
 def test_nothing_violated_and_no_optimisation_keeps_the_trajectory(setting):
     """An unchanged scene with optimisation off gives "keep" and no planning."""
     planner, goal, r = setting
-    reply = Replanner(planner, goal, r, ReplanConfig(optimise=False)).handle(_observation(r, Scene(WORKSPACE), 1.0))
+    reply = Replanner(planner, goal, r, ReplanConfig(optimise=False)).handle(
+        _observation(r, Scene(WORKSPACE), 1.0)
+    )
     assert reply.kind == "keep" and reply.trajectory is None and reply.planning_time_s == 0.0
 
 
@@ -49,7 +63,9 @@ def test_a_robot_left_behind_is_replanned_from_where_it_is(setting):
     """An end-effector 10 cm off r(t_A) is re-planned from its actual position."""
     planner, goal, r = setting
     obs = _observation(r, Scene(WORKSPACE), 2.0)
-    obs = Observation(obs.request, obs.t, obs.delta_t, obs.scene, obs.trajectory, r.planned_q(0.0), r(0.0)[0].copy())
+    obs = Observation(
+        obs.request, obs.t, obs.delta_t, obs.scene, obs.trajectory, r.planned_q(0.0), r(0.0)[0].copy()
+    )
     reply = Replanner(planner, goal, r, ReplanConfig(optimise=False)).handle(obs)
     assert reply.kind == "replan" and reply.violation.obstacle == "r(t)"
     assert np.allclose(reply.trajectory.positions[0], r(0.0)[0])
@@ -59,7 +75,9 @@ def test_a_reached_goal_idles(setting):
     """Once the goal is reached the planner only answers "idle"."""
     planner, goal, r = setting
     obs = _observation(r, Scene(WORKSPACE), 1.0)
-    done = Observation(obs.request, obs.t, obs.delta_t, obs.scene, obs.trajectory, obs.q, obs.ee, goal_reached=True)
+    done = Observation(
+        obs.request, obs.t, obs.delta_t, obs.scene, obs.trajectory, obs.q, obs.ee, goal_reached=True
+    )
     assert Replanner(planner, goal, r).handle(done).kind == "idle"
 
 

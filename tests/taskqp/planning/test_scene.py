@@ -41,21 +41,33 @@ def test_inside_a_box_the_clearance_is_minus_the_nearest_face_distance():
     assert box.clearance(np.array([[0.07, 0.0, 0.0]]))[0] == pytest.approx(-0.03)
 
 
-@pytest.mark.parametrize("shape", [Sphere("s", [0.2, 0.1, 0.4], 0.1), Box("b", [0.2, 0.1, 0.4], [0.1, 0.05, 0.2]), Plane("p", [0, 0, 0.1], [0.2, 0.1, 1.0])])
+@pytest.mark.parametrize(
+    "shape",
+    [
+        Sphere("s", [0.2, 0.1, 0.4], 0.1),
+        Box("b", [0.2, 0.1, 0.4], [0.1, 0.05, 0.2]),
+        Plane("p", [0, 0, 0.1], [0.2, 0.1, 1.0]),
+    ],
+)
 def test_clearance_gradient_is_the_finite_difference_of_the_clearance(shape):
     """Each shape's unit gradient matches central differences of its clearance."""
     rng = np.random.default_rng(1)
     for p in rng.uniform(-0.4, 0.9, (15, 3)):
         value, gradient = shape.clearance_gradient(p)
         assert value == pytest.approx(shape.clearance(p[None])[0])
-        numeric = [(shape.clearance((p + FD * e)[None])[0] - shape.clearance((p - FD * e)[None])[0]) / (2 * FD) for e in np.eye(3)]
+        numeric = [
+            (shape.clearance((p + FD * e)[None])[0] - shape.clearance((p - FD * e)[None])[0]) / (2 * FD)
+            for e in np.eye(3)
+        ]
         assert np.allclose(gradient, numeric, atol=1e-5)
 
 
 def test_a_wall_through_three_points_has_the_normal_of_eq_4_38():
     """Plane.through orients n = (p2 - p1) x (p3 - p1) / |.|; clearance is n^T (p - p1)."""
     wall = Plane.through("floor", [0, 0, 0.1], [1, 0, 0.1], [0, 1, 0.1])
-    assert np.allclose(wall.normal, [0, 0, 1]) and wall.clearance(np.array([[0.3, 0.2, 0.5]]))[0] == pytest.approx(0.4)
+    assert np.allclose(wall.normal, [0, 0, 1]) and wall.clearance(np.array([[0.3, 0.2, 0.5]]))[
+        0
+    ] == pytest.approx(0.4)
     with pytest.raises(TaskqpError, match="collinear"):
         Plane.through("bad", [0, 0, 0], [1, 0, 0], [2, 0, 0])
 
@@ -64,7 +76,9 @@ def test_moved_returns_a_new_snapshot_and_keeps_the_old():
     """Scene.moved changes one obstacle in a copy; unknown names are a clear error."""
     scene = Scene(WORKSPACE, (Sphere("a", [0, 0, 0.5], 0.1),))
     moved = scene.moved("a", [0.3, 0, 0.5])
-    assert np.allclose(scene.obstacle("a").centre, [0, 0, 0.5]) and np.allclose(moved.obstacle("a").centre, [0.3, 0, 0.5])
+    assert np.allclose(scene.obstacle("a").centre, [0, 0, 0.5]) and np.allclose(
+        moved.obstacle("a").centre, [0.3, 0, 0.5]
+    )
     with pytest.raises(TaskqpError, match="obstacles: a"):
         scene.moved("b", [0, 0, 0])
 
@@ -80,7 +94,9 @@ def test_densify_keeps_vertices_and_bounds_the_spacing():
 def test_perception_hides_an_obstacle_until_it_appears_and_interpolates_its_motion():
     """An obstacle is absent before appears_at, then moves linearly between its keyframes."""
     base = Scene(WORKSPACE, (Sphere("static", [0, 0, 0.5], 0.1),))
-    track = ObstacleTrack(Sphere("late", [0.5, 0, 0.5], 0.05), ((2.0, (0.5, 0, 0.5)), (4.0, (0.5, 0.4, 0.5))), appears_at=1.0)
+    track = ObstacleTrack(
+        Sphere("late", [0.5, 0, 0.5], 0.05), ((2.0, (0.5, 0, 0.5)), (4.0, (0.5, 0.4, 0.5))), appears_at=1.0
+    )
     perception = ScriptedPerception(base, (track,))
     assert perception.scene_at(0.5).obstacle("late") is None
     assert np.allclose(perception.scene_at(1.5).obstacle("late").centre, [0.5, 0, 0.5])

@@ -2,9 +2,8 @@
 culling of inactive set-based tasks, which must leave every STPIK solution unchanged."""
 
 import numpy as np
-import pytest
-
 from helpers import FD_STEP
+
 from taskqp.planning import Box, Plane, Sphere, TaskSuite, Workspace, build_suite
 from taskqp.planning.scene import Scene
 from taskqp.solvers.stpik.solver import STPIK
@@ -31,7 +30,9 @@ def test_every_distance_task_jacobian_matches_finite_differences(arm):
             for k in range(arm.nv):
                 e = np.zeros(arm.nv)
                 e[k] = FD_STEP
-                numeric[0, k] = (task.value(arm.integrate(state, e, 1.0))[0] - task.value(arm.integrate(state, -e, 1.0))[0]) / (2 * FD_STEP)
+                numeric[0, k] = (
+                    task.value(arm.integrate(state, e, 1.0))[0] - task.value(arm.integrate(state, -e, 1.0))[0]
+                ) / (2 * FD_STEP)
             assert np.allclose(J, numeric, atol=1e-5), task.name
 
 

@@ -13,7 +13,9 @@ def square_plus_one(x):
 def test_in_process_keeps_order_and_reports_progress():
     """workers=1 maps in order and reports every completion."""
     seen = []
-    assert run_campaign(square_plus_one, range(5), workers=1, progress=lambda d, t, _: seen.append((d, t))) == [1, 2, 5, 10, 17]
+    assert run_campaign(
+        square_plus_one, range(5), workers=1, progress=lambda d, t, _: seen.append((d, t))
+    ) == [1, 2, 5, 10, 17]
     assert seen[-1] == (5, 5) and len(seen) == 5
 
 
@@ -25,8 +27,12 @@ def test_process_pool_returns_results_in_item_order():
 def test_dask_cluster_by_scheduler_address():
     """Given a scheduler address the scenes run on that Dask cluster."""
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
-        assert run_campaign(square_plus_one, range(6), scheduler=cluster.scheduler_address) == [x * x + 1 for x in range(6)]
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        assert run_campaign(square_plus_one, range(6), scheduler=cluster.scheduler_address) == [
+            x * x + 1 for x in range(6)
+        ]
 
 
 def test_bad_workers_and_unreachable_scheduler_raise():
@@ -43,6 +49,10 @@ def test_default_workers_use_the_pool(monkeypatch):
     import taskqp.tools.campaign as campaign
 
     calls = []
-    monkeypatch.setattr(campaign, "_on_pool", lambda f, items, workers, report, label: calls.append(workers) or [f(i) for i in items])
+    monkeypatch.setattr(
+        campaign,
+        "_on_pool",
+        lambda f, items, workers, report, label: calls.append(workers) or [f(i) for i in items],
+    )
     monkeypatch.setattr(campaign.os, "cpu_count", lambda: 2)
     assert run_campaign(square_plus_one, range(3)) == [1, 2, 5] and calls == [2]

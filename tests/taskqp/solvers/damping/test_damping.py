@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 
 from taskqp import TaskqpError
-from taskqp.solvers.damping.base import ConstantDamping, DampingInput, NoDamping, SingularRegionDamping, damped_step
+from taskqp.solvers.damping.base import (
+    ConstantDamping,
+    DampingInput,
+    NoDamping,
+    SingularRegionDamping,
+    damped_step,
+)
 
 
 def _input(J, r):

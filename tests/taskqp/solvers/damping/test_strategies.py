@@ -48,12 +48,21 @@ def _random_inputs(count=N_RANDOM, seed=1, **kwargs):
         yield _input(J, rng.normal(size=3) * rng.uniform(0.01, 3.0), **kwargs)
 
 
-FAR = _input(np.diag([1.0, 0.8, 0.6]) @ np.eye(3, 7), [0.01, 0.02, -0.01], max_norm=10.0, max_abs=np.full(7, 10.0))
+FAR = _input(
+    np.diag([1.0, 0.8, 0.6]) @ np.eye(3, 7), [0.01, 0.02, -0.01], max_norm=10.0, max_abs=np.full(7, 10.0)
+)
 
 
 @pytest.mark.parametrize(
     "strategy",
-    [MaciejewskiDamping(), DeoWalkerDamping(), BaerlocherDamping(), IterativeBaerlocherDamping(), SingularRegionDamping(), PerJointLimitDamping()],
+    [
+        MaciejewskiDamping(),
+        DeoWalkerDamping(),
+        BaerlocherDamping(),
+        IterativeBaerlocherDamping(),
+        SingularRegionDamping(),
+        PerJointLimitDamping(),
+    ],
     ids=lambda s: s.name,
 )
 def test_no_damping_far_from_singularity(strategy):
@@ -80,7 +89,9 @@ def test_maciejewski_lambda_vanishes_at_the_singularity():
     strategy = MaciejewskiDamping(max_norm=0.5)
     J = _with_singular_values([1.0, 0.5, 0.3])
     assert strategy.damping_factor(_input(J, [1.0, 0, 0])) == pytest.approx(np.sqrt(0.3 * (2.0 - 0.3)))
-    assert strategy.damping_factor(_input(_with_singular_values([1.0, 0.5, 0.0]), [1.0, 0, 0])) == pytest.approx(0.0, abs=1e-7)
+    assert strategy.damping_factor(
+        _input(_with_singular_values([1.0, 0.5, 0.0]), [1.0, 0, 0])
+    ) == pytest.approx(0.0, abs=1e-7)
 
 
 def test_baerlocher_lambda_is_half_the_threshold_near_the_singularity():
@@ -155,7 +166,7 @@ def test_iterative_baerlocher_thesis_gain_moves_towards_the_bound():
 
 
 def test_per_joint_never_exceeds_a_joint_limit():
-    """On 1000 random Jacobians every |qdot_j| <= limit_j, and the binding joint sits at its limit when lambda exceeds the floor."""
+    """On 1000 random Jacobians every |qdot_j| <= limit_j; the binding joint is at its limit when lambda > floor."""
     strategy = PerJointLimitDamping()
     for inp in _random_inputs(max_abs=JACO2_LIMITS):
         result = strategy.solve(inp)
@@ -178,12 +189,14 @@ def test_per_joint_respects_the_levels_above():
 
 
 def test_per_joint_settles_at_a_stretched_singularity():
-    """Facing an unreachable target along the lost direction, the per-joint step vanishes as s_min -> 0 (no chattering)."""
+    """Facing an unreachable target along the lost direction, the per-joint step vanishes as s_min -> 0."""
     speeds = []
     for s_min in (1e-2, 1e-4, 1e-6):
         J = _with_singular_values([1.0, 0.5, s_min])
         U = np.linalg.svd(J)[0]
-        speeds.append(np.max(np.abs(PerJointLimitDamping().solve(_input(J, 1.5 * U[:, 2], max_abs=JACO2_LIMITS)).step)))
+        speeds.append(
+            np.max(np.abs(PerJointLimitDamping().solve(_input(J, 1.5 * U[:, 2], max_abs=JACO2_LIMITS)).step))
+        )
     assert speeds[0] > speeds[1] > speeds[2] and speeds[2] < 1e-3
 
 
@@ -191,7 +204,11 @@ def test_per_joint_settles_at_a_stretched_singularity():
 def test_every_strategy_is_finite_on_degenerate_input(name):
     """A zero matrix, a zero residual and an exactly singular matrix give finite steps."""
     strategy = make_damping(name)
-    for J, r in ((np.zeros((3, 7)), [1.0, 0, 0]), (np.eye(3, 7), np.zeros(3)), (_with_singular_values([1, 0.5, 0.0]), [0, 0, 1.0])):
+    for J, r in (
+        (np.zeros((3, 7)), [1.0, 0, 0]),
+        (np.eye(3, 7), np.zeros(3)),
+        (_with_singular_values([1, 0.5, 0.0]), [0, 0, 1.0]),
+    ):
         result = strategy.solve(_input(J, r, max_norm=0.6283, max_abs=JACO2_LIMITS))
         assert np.all(np.isfinite(result.step)) and np.isfinite(result.damping)
 

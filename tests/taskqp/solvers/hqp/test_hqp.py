@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 from linear_tasks import LinearSetTask, LinearTask
 
-import tasks
 import taskqp
+import tasks
 from taskqp import HQP, STPIK, Hierarchy, SolverError
 from taskqp.solvers.damping.base import NoDamping
-from taskqp.solvers.hqp.problem import QPResult
 from taskqp.solvers.hqp.backends import BACKENDS, QPBackend
+from taskqp.solvers.hqp.problem import QPResult
 from tasks import Thresholds
 
 #: HQP and STPIK (undamped) agree to this on compatible equality hierarchies (the issue's bar).
@@ -22,7 +22,10 @@ NOMINAL_Q = [0.0, 0.8, 0.0, 1.6, 0.0, 0.8, 0.0]
 
 
 def _linear_levels(robot, rng, dims):
-    return [LinearTask(robot, rng.normal(size=(m, robot.nv)), rng.normal(size=m), name=f"l{i}") for i, m in enumerate(dims)]
+    return [
+        LinearTask(robot, rng.normal(size=(m, robot.nv)), rng.normal(size=m), name=f"l{i}")
+        for i, m in enumerate(dims)
+    ]
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -43,9 +46,13 @@ def test_uvms_pose_and_attitude_match_stpik(uvms):
     for _ in range(5):
         state = uvms.random_state(rng)
         p, R = uvms.frame_pose(state)
-        hierarchy = Hierarchy([tasks.EndEffectorPose(uvms, (p + rng.normal(size=3) * 0.1, R)), tasks.VehicleAttitude(uvms)])
+        hierarchy = Hierarchy(
+            [tasks.EndEffectorPose(uvms, (p + rng.normal(size=3) * 0.1, R)), tasks.VehicleAttitude(uvms)]
+        )
         expected = STPIK(hierarchy, damping=NoDamping(), velocity_limits=np.inf).solve(state).zeta
-        np.testing.assert_allclose(HQP(hierarchy, velocity_limits=np.inf).solve(state).zeta, expected, atol=AGREEMENT_TOL)
+        np.testing.assert_allclose(
+            HQP(hierarchy, velocity_limits=np.inf).solve(state).zeta, expected, atol=AGREEMENT_TOL
+        )
 
 
 def test_lower_level_keeps_higher_task_rates(uvms):
@@ -109,8 +116,12 @@ def test_infeasible_level_gives_least_violation(jaco2):
 def test_conflicting_set_tasks_of_one_level_share_the_violation(jaco2):
     """sigma >= 1 and sigma <= -1 at one level, both one step away: the least-squares compromise."""
     c = np.eye(7)[0]
-    above = LinearSetTask(jaco2, c, Thresholds.from_safety(lower=1.0, activation_margin=0.1, physical_margin=0.1), name="above")
-    below = LinearSetTask(jaco2, c, Thresholds.from_safety(upper=-1.0, activation_margin=0.1, physical_margin=0.1), name="below")
+    above = LinearSetTask(
+        jaco2, c, Thresholds.from_safety(lower=1.0, activation_margin=0.1, physical_margin=0.1), name="above"
+    )
+    below = LinearSetTask(
+        jaco2, c, Thresholds.from_safety(upper=-1.0, activation_margin=0.1, physical_margin=0.1), name="below"
+    )
     report = HQP(Hierarchy([[above, below]]), velocity_limits=np.inf).solve(jaco2.state())
     assert report.zeta[0] == pytest.approx(0.0, abs=1e-8)
     assert report.extra["slacks"] == pytest.approx({"above": -100.0, "below": 100.0})
@@ -143,7 +154,9 @@ def _reference_problem(uvms):
     q[3] = 2.2
     target = uvms.frame_pose(uvms.state(position=[0.05, 0, 5.0], rpy=[0.1, -0.05, 0.3], q=q))
     limits = [tasks.JointLimit(uvms, j, -1.7, 1.65) for j in range(7)]
-    hierarchy = Hierarchy([limits, tasks.EndEffectorPose(uvms, target, gain=5.0), tasks.VehicleAttitude(uvms)])
+    hierarchy = Hierarchy(
+        [limits, tasks.EndEffectorPose(uvms, target, gain=5.0), tasks.VehicleAttitude(uvms)]
+    )
     return hierarchy, state
 
 
@@ -182,7 +195,9 @@ class _WrongBackend(QPBackend):
     def solve(self, qp, slot, *, cold=False):
         self.calls.append(cold)
         n = qp.H.shape[0]
-        return QPResult(np.full(n, 10.0), np.zeros(qp.A.shape[0]), np.zeros(qp.C.shape[0]), np.zeros(n), "LIED", True)
+        return QPResult(
+            np.full(n, 10.0), np.zeros(qp.A.shape[0]), np.zeros(qp.C.shape[0]), np.zeros(n), "LIED", True
+        )
 
 
 def test_residual_check_retries_cold_then_raises_with_level_and_status(jaco2):
@@ -236,7 +251,11 @@ def test_weights_pick_the_minimum_weighted_norm_solution_as_stpik(uvms, backend)
     task = tasks.EndEffectorPosition(uvms, uvms.frame_pose(state)[0] + [0.1, 0.05, 0.0])
     weights = np.r_[np.full(6, 100.0), np.ones(7)]
     hierarchy = Hierarchy([task])
-    expected = STPIK(hierarchy, damping=NoDamping(), weights=weights, velocity_limits=np.inf).solve(state).zeta
+    expected = (
+        STPIK(hierarchy, damping=NoDamping(), weights=weights, velocity_limits=np.inf).solve(state).zeta
+    )
     got = HQP(hierarchy, backend, weights=weights, velocity_limits=np.inf).solve(state).zeta
     np.testing.assert_allclose(got, expected, atol=AGREEMENT_TOL)
-    assert np.linalg.norm(got[:6]) < 0.2 * np.linalg.norm(HQP(hierarchy, backend, velocity_limits=np.inf).solve(state).zeta[:6])
+    assert np.linalg.norm(got[:6]) < 0.2 * np.linalg.norm(
+        HQP(hierarchy, backend, velocity_limits=np.inf).solve(state).zeta[:6]
+    )

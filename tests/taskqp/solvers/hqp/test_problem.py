@@ -5,15 +5,22 @@ import pytest
 
 import tasks
 from taskqp import HQP, Hierarchy
-from taskqp.solvers.hqp.problem import Constraints, LevelQP, QPResult, kkt_residuals, strictly_active
 from taskqp.solvers.hqp.backends import BACKENDS
+from taskqp.solvers.hqp.problem import Constraints, LevelQP, QPResult, kkt_residuals, strictly_active
 
 
 def _box_qp(n=2):
     """min 1/2 ||x - (2, 0)||^2 s.t. x_0 + x_1 <= 1, -1 <= x <= 1."""
     return LevelQP(
-        H=np.eye(n), g=-np.array([2.0, 0.0]), A=np.zeros((0, n)), b=np.zeros(0),
-        C=np.array([[1.0, 1.0]]), l=np.array([-np.inf]), u=np.array([1.0]), lb=-np.ones(n), ub=np.ones(n),
+        H=np.eye(n),
+        g=-np.array([2.0, 0.0]),
+        A=np.zeros((0, n)),
+        b=np.zeros(0),
+        C=np.array([[1.0, 1.0]]),
+        l=np.array([-np.inf]),
+        u=np.array([1.0]),
+        lb=-np.ones(n),
+        ub=np.ones(n),
     )
 
 
@@ -33,7 +40,9 @@ def test_kkt_residuals_see_a_multiplier_on_an_inactive_constraint():
     qp = _box_qp()
     optimum = QPResult(np.array([1.0, 0.0]), np.zeros(0), np.array([0.0]), np.array([1.0, 0.0]), "ok", True)
     assert max(kkt_residuals(qp, optimum)) < 1e-12
-    interior = QPResult(np.array([0.5, -0.5]), np.zeros(0), np.array([1.5]), np.array([0.0, -1.5]), "stale", True)
+    interior = QPResult(
+        np.array([0.5, -0.5]), np.zeros(0), np.array([1.5]), np.array([0.0, -1.5]), "stale", True
+    )
     assert kkt_residuals(qp, interior)[0] == 0.0  # feasible...
     assert kkt_residuals(qp, interior)[1] > 0.1  # ...stationary, but not complementary
 
@@ -54,7 +63,13 @@ def test_saturating_level_leaves_a_solvable_cascade(uvms, backend):
     p, R = uvms.frame_pose(state)
     seabed = tasks.FlatSeabed(6.2)
     altitude = tasks.MinimumAltitude(uvms, seabed, 1.0)
-    hierarchy = Hierarchy([altitude, tasks.EndEffectorPose(uvms, (p + [0.3, 0.0, 3.0], R), gain=2.0), tasks.VehicleAttitude(uvms)])
+    hierarchy = Hierarchy(
+        [
+            altitude,
+            tasks.EndEffectorPose(uvms, (p + [0.3, 0.0, 3.0], R), gain=2.0),
+            tasks.VehicleAttitude(uvms),
+        ]
+    )
     solver = HQP(hierarchy, backend)
     for k in range(40):
         report = solver.solve(state, k * 0.01)

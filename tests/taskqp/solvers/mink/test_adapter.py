@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-import tasks
 import taskqp
+import tasks
 from taskqp import Hierarchy
 from taskqp.solvers.mink.adapter import MinkIK
 

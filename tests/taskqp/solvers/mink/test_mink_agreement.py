@@ -39,7 +39,9 @@ class _MinkFramePose(EqualityTask):
 
     def jacobian(self, state):
         R = self.robot.frame_pose(state)[1]
-        J_body = np.vstack((R.T @ self.robot.frame_jacobian(state)[:3], R.T @ self.robot.frame_jacobian(state)[3:]))
+        J_body = np.vstack(
+            (R.T @ self.robot.frame_jacobian(state)[:3], R.T @ self.robot.frame_jacobian(state)[3:])
+        )
         return -pin.Jlog6(self._T_tb(state)) @ J_body
 
 
@@ -71,7 +73,9 @@ def test_hqp_step_equals_mink_step(jaco2, mujoco_jaco2, seed):
     q = np.array([0.0, 0.8, 0.0, 1.6, 0.0, 0.8, 0.0]) + rng.uniform(-0.3, 0.3, 7)
     state = jaco2.state(q=q)
     # limits just beyond the start on joints 2, 4, 6 (the arm's limited joints), so the step hits them
-    ranges = [None if not np.isfinite(lo) else (q[j] - 0.004, q[j] + 0.004) for j, lo in enumerate(jaco2.arm.lower)]
+    ranges = [
+        None if not np.isfinite(lo) else (q[j] - 0.004, q[j] + 0.004) for j, lo in enumerate(jaco2.arm.lower)
+    ]
     model = mujoco.MjModel.from_xml_string(robot_mjcf(jaco2, joint_ranges=ranges))
     p, R = jaco2.frame_pose(state)
     target = pin.SE3(R @ pin.exp3(rng.normal(size=3) * 0.3), p + rng.normal(size=3) * 0.1)
@@ -80,10 +84,18 @@ def test_hqp_step_equals_mink_step(jaco2, mujoco_jaco2, seed):
     frame_task = mink.FrameTask("ee", "site", position_cost=1.0, orientation_cost=1.0, gain=ALPHA)
     frame_task.set_target(mink.SE3.from_matrix(target.homogeneous))
     names = [f"joint{j + 1}" for j in range(7)]
-    limits = [mink.ConfigurationLimit(model, gain=1.0), mink.VelocityLimit(model, dict(zip(names, jaco2.arm.velocity_limits)))]
+    limits = [
+        mink.ConfigurationLimit(model, gain=1.0),
+        mink.VelocityLimit(model, dict(zip(names, jaco2.arm.velocity_limits))),
+    ]
     v_mink = mink.solve_ik(configuration, [frame_task], DT, "daqp", damping=DAMPING, limits=limits)
 
-    joint_limits = [tasks.JointLimit(jaco2, j, lo, hi, activation_margin=0.001) for j, r in enumerate(ranges) if r is not None for lo, hi in [r]]
+    joint_limits = [
+        tasks.JointLimit(jaco2, j, lo, hi, activation_margin=0.001)
+        for j, r in enumerate(ranges)
+        if r is not None
+        for lo, hi in [r]
+    ]
     hierarchy = Hierarchy([joint_limits, _MinkFramePose(jaco2, target, ALPHA, DT)])
     report = HQP(hierarchy, dt=DT, regularization=DAMPING).solve(state)
     assert report.branch  # some limit binds, so the test exercises the constraints

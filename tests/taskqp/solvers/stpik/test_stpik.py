@@ -5,9 +5,9 @@ import pytest
 import scipy.linalg
 from linear_tasks import LinearSetTask, LinearTask
 
-import tasks
 import taskqp
-from taskqp import Hierarchy, STPIK, SolverError
+import tasks
+from taskqp import STPIK, Hierarchy, SolverError
 from taskqp.solvers.damping.base import NoDamping
 from tasks import Thresholds
 
@@ -15,7 +15,10 @@ TOL = 1e-9
 
 
 def _random_linear(robot, rng, dims, names=None):
-    return [LinearTask(robot, rng.normal(size=(m, robot.nv)), rng.normal(size=m), name=f"l{i}") for i, m in enumerate(dims)]
+    return [
+        LinearTask(robot, rng.normal(size=(m, robot.nv)), rng.normal(size=m), name=f"l{i}")
+        for i, m in enumerate(dims)
+    ]
 
 
 def test_compatible_levels_are_all_met(jaco2):
@@ -26,7 +29,9 @@ def test_compatible_levels_are_all_met(jaco2):
         levels = _random_linear(jaco2, rng, [2, 3, 2])
         report = STPIK(Hierarchy(levels), damping=NoDamping(), velocity_limits=np.inf).solve(state)
         for task in levels:
-            np.testing.assert_allclose(task.jacobian(state) @ report.zeta, task.reference_rate(state), atol=TOL)
+            np.testing.assert_allclose(
+                task.jacobian(state) @ report.zeta, task.reference_rate(state), atol=TOL
+            )
 
 
 def test_conflicting_lower_level_gets_the_least_squares_residual(jaco2):
@@ -57,7 +62,11 @@ def test_lower_level_never_changes_higher_task_rates(uvms, damping):
         attitude = tasks.VehicleAttitude(uvms)
         extra = LinearTask(uvms, rng.normal(size=(4, uvms.nv)), rng.normal(size=4), name="extra")
         top = STPIK(Hierarchy([pose, attitude]), damping=damping, velocity_limits=np.inf).solve(state).zeta
-        full = STPIK(Hierarchy([pose, attitude, extra]), damping=damping, velocity_limits=np.inf).solve(state).zeta
+        full = (
+            STPIK(Hierarchy([pose, attitude, extra]), damping=damping, velocity_limits=np.inf)
+            .solve(state)
+            .zeta
+        )
         J_top = np.vstack([pose.jacobian(state), attitude.jacobian(state)])
         np.testing.assert_allclose(J_top @ full, J_top @ top, atol=TOL)
 
@@ -79,7 +88,9 @@ def test_task_beyond_safety_is_driven_back(jaco2):
     state = jaco2.state(q=[0.0, 0.8, 0.0, 1.6, 0.0, 0.8, 0.0])
     limit = tasks.JointLimit(jaco2, 3, None, 1.5, gain=2.0)
     away = jaco2.frame_pose(state)[0] + [0.0, 0.0, 0.3]
-    report = STPIK(Hierarchy([limit, tasks.EndEffectorPosition(jaco2, away)]), search="exhaustive").solve(state)
+    report = STPIK(Hierarchy([limit, tasks.EndEffectorPosition(jaco2, away)]), search="exhaustive").solve(
+        state
+    )
     assert report.active == (("joint_limit_3", "upper"),)
     assert report.zeta[3] < 0.0
     assert report.admissible
@@ -89,7 +100,12 @@ def test_no_admissible_branch_falls_back_to_all_active(jaco2):
     """Between activation and safety, pushed outward by the task below: the all-active branch holds it."""
     q = np.array([0.0, 0.8, 0.0, 1.47, 0.0, 0.8, 0.0])
     state = jaco2.state(q=q)
-    limit = LinearSetTask(jaco2, np.eye(7)[3], Thresholds.from_safety(None, 1.5, activation_margin=0.05, physical_margin=0.05), name="q4")
+    limit = LinearSetTask(
+        jaco2,
+        np.eye(7)[3],
+        Thresholds.from_safety(None, 1.5, activation_margin=0.05, physical_margin=0.05),
+        name="q4",
+    )
     push = LinearTask(jaco2, np.eye(7)[3:4], [3.0], name="push_q4")
     report = STPIK(Hierarchy([limit, push]), search="exhaustive", damping=NoDamping()).solve(state)
     assert not report.admissible and report.branch == ("q4",)
@@ -111,7 +127,11 @@ def test_weights_move_the_work_to_the_arm(uvms):
     state = uvms.state(q=[0.0, 0.8, 0.0, 1.6, 0.0, 0.8, 0.0])
     task = tasks.EndEffectorPosition(uvms, uvms.frame_pose(state)[0] + [0.1, 0.05, 0.0])
     plain = STPIK(Hierarchy([task]), velocity_limits=np.inf).solve(state).zeta
-    heavy = STPIK(Hierarchy([task]), weights=np.r_[np.full(6, 100.0), np.ones(7)], velocity_limits=np.inf).solve(state).zeta
+    heavy = (
+        STPIK(Hierarchy([task]), weights=np.r_[np.full(6, 100.0), np.ones(7)], velocity_limits=np.inf)
+        .solve(state)
+        .zeta
+    )
     assert np.linalg.norm(heavy[:6]) < 0.2 * np.linalg.norm(plain[:6])
     J = task.jacobian(state)
     np.testing.assert_allclose(J @ heavy, J @ plain, atol=1e-6)
@@ -125,7 +145,9 @@ def test_velocity_limits_scale_the_solution_keeping_direction(jaco2):
     limited = STPIK(Hierarchy([task])).solve(state)
     assert limited.saturated and limited.scale < 1.0
     assert np.all(np.abs(limited.zeta) <= jaco2.arm.velocity_limits + 1e-12)
-    np.testing.assert_allclose(limited.zeta / np.linalg.norm(limited.zeta), free.zeta / np.linalg.norm(free.zeta), atol=1e-12)
+    np.testing.assert_allclose(
+        limited.zeta / np.linalg.norm(limited.zeta), free.zeta / np.linalg.norm(free.zeta), atol=1e-12
+    )
 
 
 def test_nan_jacobian_raises_naming_the_task(jaco2):
@@ -137,7 +159,9 @@ def test_nan_jacobian_raises_naming_the_task(jaco2):
 
 def test_report_fields(jaco2):
     """The report gives zeta of shape (nv,), per-task errors, damping per level and a time."""
-    report = STPIK(Hierarchy([tasks.EndEffectorPosition(jaco2, [0.3, 0.1, 0.6])])).solve(jaco2.state(q=np.full(7, 0.3)))
+    report = STPIK(Hierarchy([tasks.EndEffectorPosition(jaco2, [0.3, 0.1, 0.6])])).solve(
+        jaco2.state(q=np.full(7, 0.3))
+    )
     assert report.zeta.shape == (7,) and set(report.task_errors) == {"ee_position"}
     assert len(report.damping) == 1 and report.time_s > 0 and report.solver == "stpik-fast"
 
@@ -153,7 +177,9 @@ def test_bad_configuration_raises(jaco2):
 
 def test_damping_by_name_and_per_level(jaco2):
     """Damping strategies can be named (taskqp.solvers.damping.strategies registry) and given one per level."""
-    h = Hierarchy([tasks.EndEffectorPosition(jaco2, [0.3, 0.1, 0.6]), tasks.EndEffectorOrientation(jaco2, np.eye(3))])
+    h = Hierarchy(
+        [tasks.EndEffectorPosition(jaco2, [0.3, 0.1, 0.6]), tasks.EndEffectorOrientation(jaco2, np.eye(3))]
+    )
     state = jaco2.state(q=np.full(7, 0.3))
     by_name = STPIK(h, damping="none").solve(state).zeta
     np.testing.assert_allclose(by_name, STPIK(h, damping=NoDamping()).solve(state).zeta, atol=1e-15)

@@ -10,8 +10,8 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import tasks
 import taskqp
+import tasks
 
 #: How far past a safety threshold a set-based task may go [rad or m]: discrete time, and the
 #: damping of a safety level whose projected Jacobian turns singular when most joints are
@@ -27,7 +27,11 @@ def _scenario(robot, seed):
     for joint in range(robot.n_joints):
         lower = state.q[joint] - rng.uniform(0.08, 1.5)
         upper = state.q[joint] + rng.uniform(0.08, 1.5)
-        limits.append(tasks.JointLimit(robot, joint, lower, upper, activation_margin=0.05, physical_margin=0.05, gain=1.0))
+        limits.append(
+            tasks.JointLimit(
+                robot, joint, lower, upper, activation_margin=0.05, physical_margin=0.05, gain=1.0
+            )
+        )
     start = robot.frame_pose(state)[0]
     target = start + rng.normal(size=3) * 0.5
     points = ("ee", "joint4", "joint6")
@@ -41,8 +45,17 @@ def _scenario(robot, seed):
         else:
             continue
         obstacle = tasks.Obstacle(centre, radius, name=f"obstacle{k}")
-        distances += [tasks.ObstacleDistance(robot, obstacle, f, minimum=0.1, activation_margin=0.05, name=f"{f}_obstacle{k}") for f in points]
-    hierarchy = taskqp.Hierarchy([limits, distances, tasks.EndEffectorPosition(robot, target)] if distances else [limits, tasks.EndEffectorPosition(robot, target)])
+        distances += [
+            tasks.ObstacleDistance(
+                robot, obstacle, f, minimum=0.1, activation_margin=0.05, name=f"{f}_obstacle{k}"
+            )
+            for f in points
+        ]
+    hierarchy = taskqp.Hierarchy(
+        [limits, distances, tasks.EndEffectorPosition(robot, target)]
+        if distances
+        else [limits, tasks.EndEffectorPosition(robot, target)]
+    )
     return hierarchy, state, limits + distances
 
 
@@ -63,14 +76,24 @@ def _violations(robot, seed) -> list[str]:
     return found
 
 
-@settings(max_examples=12, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=12,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
+)
 @given(seed=st.integers(0, 2**31 - 1))
 def test_jaco2_limits_hold_under_random_targets(jaco2, seed):
     """Jaco2: random joint limits and targets never drive a joint past its thresholds."""
     assert _violations(jaco2, seed) == []
 
 
-@settings(max_examples=8, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=8,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
+)
 @given(seed=st.integers(0, 2**31 - 1))
 def test_uvms_limits_hold_under_random_targets(uvms, seed):
     """13-DOF UVMS: random joint limits and targets never drive a joint past its thresholds."""

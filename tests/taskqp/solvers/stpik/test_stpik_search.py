@@ -4,7 +4,7 @@ import numpy as np
 from linear_tasks import LinearSetTask
 
 import tasks
-from taskqp import Hierarchy, STPIK
+from taskqp import STPIK, Hierarchy
 from tasks import Thresholds
 
 SITUATIONS = 1000
@@ -27,10 +27,14 @@ def random_situation(robot, rng, min_tasks: int = 1, max_tasks: int = 7):
         beyond = rng.uniform(-0.049, 0.04)  # < 0: inside the activation zone, > 0: past safety
         if rng.random() < 0.5:
             upper = value - beyond
-            thresholds = Thresholds.from_safety(upper - 1.0, upper, activation_margin=margin, physical_margin=margin)
+            thresholds = Thresholds.from_safety(
+                upper - 1.0, upper, activation_margin=margin, physical_margin=margin
+            )
         else:
             lower = value + beyond
-            thresholds = Thresholds.from_safety(lower, lower + 1.0, activation_margin=margin, physical_margin=margin)
+            thresholds = Thresholds.from_safety(
+                lower, lower + 1.0, activation_margin=margin, physical_margin=margin
+            )
         levels.append(LinearSetTask(robot, c, thresholds, gain=float(rng.uniform(0.5, 2.0)), name=f"set{k}"))
     target = robot.frame_pose(state)[0] + rng.normal(size=3) * 0.2
     levels.append(tasks.EndEffectorPosition(robot, target))
@@ -54,7 +58,9 @@ def test_fast_search_agrees_with_exhaustive_tree(jaco2, uvms):
         if fast.branch == exhaustive.branch:
             same += 1
     rate = same / SITUATIONS
-    print(f"fast search: same branch as the exhaustive tree in {same}/{SITUATIONS} situations ({rate:.1%}); "
-          f"admissible missed: {admissible_missed}")
+    print(
+        f"fast search: same branch as the exhaustive tree in {same}/{SITUATIONS} situations ({rate:.1%}); "
+        f"admissible missed: {admissible_missed}"
+    )
     assert admissible_missed == 0
     assert rate >= MIN_SAME_BRANCH
