@@ -19,6 +19,7 @@ from robots.vehicle.current import OceanCurrent
 from robots.vehicle.model import VehicleModel, rk4_step
 from robots.vehicle.parameters import VehicleParameters, bluerov2_heavy, girona500, rexrov, vehicle_preset
 from robots.vehicle.plant import Plant
+from robots.vehicle.robust import robust_actuators, robust_auv, robust_layout, robust_thruster  # noqa: F401
 
 __all__ = ["UVMS", "Arm", "LinkInertia", "RigidBody", "State", "TaskqpError", "arms", "mount_from"]
 __all__ += [

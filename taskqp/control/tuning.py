@@ -55,10 +55,44 @@ def axis_adaptation_rates(law: AdaptiveLaw) -> np.ndarray:
     """k per axis [x, y, z, roll, pitch, yaw]: the integral gain the parameters give each axis at rest."""
     r = 1.0 / law.K_theta
     if law.regressor.name == "persistent":
-        return np.array([r[3], r[4], r[5], r[6] + r[1], r[7] + r[0], r[8]])
+        return axis_integral_rates(r)
     if law.regressor.name == "further_reduced":
         return np.array([r[3], r[4], r[5], r[1], r[0], 0.0])
     raise TaskqpError(f"no PID equivalent for the {law.regressor.name!r} regressor")
+
+
+def axis_integral_rates(rates) -> np.ndarray:
+    """The integral rate per axis [x, y, z, roll, pitch, yaw] [N/m, N m/rad] of the persistent
+    regressor (3.18) with per-parameter adaptation rates Gamma = K_theta^-1 (3.5), at R = I.
+
+    With theta_dot = Gamma Y^T s and tau = Y theta + K_s s, at rest (R_I^B = I) Y has the columns
+    [[0, I, 0], [S(e_z), 0, I]]: F_i adds Gamma_F,i int(s_i) to axis i, M_i likewise to the
+    rotational axes, and GB enters through S(e_z) Gamma_GB S(e_z)^T = diag(Gamma_GB,y,
+    Gamma_GB,x, 0). So k = [G_Fx, G_Fy, G_Fz, G_Mx + G_GBy, G_My + G_GBx, G_Mz]: the axis behaves as
+    the PI tau = K_P s + K_I int(s) with K_P = K_s and K_I = k (in body axes at R = I; the
+    adaptive integral lives in the inertial frame, the difference the thesis argues about).
+    """
+    r = np.asarray(rates, dtype=float)
+    if r.shape != (9,):
+        raise TaskqpError(f"rates must have the 9 entries of the persistent regressor, got shape {r.shape}")
+    return np.array([r[3], r[4], r[5], r[6] + r[1], r[7] + r[0], r[8]])
+
+
+def matched_adaptation_rates(K_I, restoring_share: float = 0.5) -> np.ndarray:
+    """Per-parameter rates Gamma (9) whose :func:`axis_integral_rates` equal ``K_I`` (6) exactly.
+
+    Roll and pitch split their K_I between the restoring parameters GB_y, GB_x and the moments
+    M_x, M_y (``restoring_share`` to GB); GB_z, which no axis sees at rest, gets the mean of the
+    roll and pitch GB rates.
+    """
+    k = np.asarray(K_I, dtype=float)
+    if k.shape != (6,) or np.any(k < 0.0):
+        raise TaskqpError(f"K_I must be 6 values >= 0, got {K_I!r}")
+    share = as_scalar(restoring_share, "restoring_share", nonnegative=True)
+    if share > 1.0:
+        raise TaskqpError(f"restoring_share must be in [0, 1], got {share}")
+    gb_x, gb_y = share * k[4], share * k[3]
+    return np.array([gb_x, gb_y, 0.5 * (gb_x + gb_y), k[0], k[1], k[2], k[3] - gb_y, k[4] - gb_x, k[5]])
 
 
 def equivalent_pid(law: AdaptiveLaw, integral_limit=None) -> PID:
