@@ -1,47 +1,50 @@
-"""§3.4.1, ROBUST preliminary sea trials: waypoints G1..G4 in a current, velocity-only adaptive law
-(3.47) vs the PI, with the thesis' gains (Fig. 3.25-3.30, Eq. 3.48).
+"""§3.4.1, ROBUST preliminary sea trials: waypoints G1..G4 (action A_g) in a current, the
+velocity-only adaptive law (3.47) vs the PI, error integrals (3.48), k_l and k_a (Fig. 3.25-3.30).
 
-The kinematic layer (action A_g) runs in numpy at every sample, as in ROBUST: it sends a velocity
-toward the active goal, saturated, the heading turned toward it, roll and pitch driven to zero and
-the depth held; the dynamic layer (the compiled law + plant) tracks it. The normalised error
-integral e = 1/T_f int ||s|| dt (3.48) is computed for the linear and angular parts of s up to the
-shorter of the runs' completion times, as the thesis does, and the ratios k_l, k_a are set beside
-the sea-trial values 1.07 and 1.4.
+The loop is the ROBUST architecture without the arm (the UVMS-dynamics stack has not landed):
+mission control sends A_g for G2, G3, G4 in turn (each back to HOLD when within 1 m), the
+kinematic layer (STPIK on the bundled A_g hierarchy, 10 Hz, on the measured state) sends body
+velocities, the switchable dynamic layer tracks them at 100 Hz on the measured velocities
+(DVL/IMU-like noise and rates), through 8 Yoerger thrusters (k1 = 0.5015, saturation) on the
+ROBUST-like hull (anisotropic added mass, CG below CB), in a seeded Gauss-Markov current.
 
-Stand-ins: the ROBUST vehicle (three torpedo AUVs and an arm) has no published model; Girona 500
-(98 kg, the size class for which the printed gains are stable at Ts = 10 ms) stands in, actuated by
-the wrench directly. The printed K_theta are used two ways: literally in Eq. (3.5)
-(theta_dot = K_theta^-1 Y^T s: adaptation 20-50x slower than the PI's integral) and as adaptation
-rates (theta_dot = K_theta Y^T s), the reading under which the adaptive law matches the PI's
-integral speed; the summary reports both.
+The fair comparison (default): K_s = K_P (the thesis' own choice) and the adaptive law's
+integral action matched per axis to the PI's K_I (see ``integral_rates``: the equivalent rate
+of each axis equals K_I exactly); a sweep scales both integral actions together. T_f of (3.48)
+is the adaptive run's final time, used for both runs of a seed (the thesis: "the adaptive final
+time (the shortest) has been chosen"); k = e_PI / e_adaptive per seed, mean and spread over
+seeds. The comparison shipped before (the printed K_theta used as adaptation rates, 2-28x slower
+than K_I) is kept as the labelled variant ``shipped``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-import robots
-from experiments.dynamic.vehicle_runs import (
-    BACKEND_OPTION,
-    THESIS_CURRENT,
-    better,
-    parameter_dict,
-    plot_parameters,
-    plot_path,
+from experiments.dynamic.robust_setup import (
+    CURRENT_NOTE,
+    DT,
+    K_I,
+    K_P,
+    K_S,
+    K_THETA,
+    SEABED_DEPTH,
+    RunSpec,
+    error_integral,
+    fair_gains,
+    integral_rate_table,
+    run_one,
+    shipped_gains,
 )
+from experiments.dynamic.vehicle_runs import BACKEND_OPTION
 from experiments.plotting import new_figure, save
-from robots.rotations import euler_rate_matrix_inverse, quaternion_to_rpy
-from robots.vehicle.model import rotation
-from taskqp.control import AdaptiveLaw, ClosedLoop, Trajectory, VelocityPI
+from taskqp.control.regressors import PERSISTENT_NAMES as PARAMETER_NAMES
+from taskqp.mission import mission_from_dict
+from taskqp.tools.campaign import run_campaign
 from taskqp.tools.registry import Experiment, Option, RunContext
 
-DT = 0.01
 WAYPOINTS = np.array([[-8.0, 21.0], [-28.0, 28.0], [-35.0, 8.0], [-15.0, 1.0]])  # G1..G4 (x, y) [m], NED
-DEPTH = 5.0
-K_S = np.array([333.33, 416, 555, 350, 175, 176])
-K_THETA = np.array([20, 20, 20, 40, 40, 20, 20, 20, 50.0])
-K_P = np.array([333.33, 416, 555, 350, 175, 176])
-K_I = np.array([83, 208, 554, 0, 0, 152.0])
+DEPTH = 20.0
 THESIS = {
     "e_adaptive_linear": 0.28,
     "e_PI_linear": 0.30,
@@ -50,205 +53,223 @@ THESIS = {
     "k_l": 1.07,
     "k_a": 1.4,
 }
+#: extra time in HOLD after G4 so that the slower run still has samples up to the other's T_f [s]
+TAIL = 60.0
 
 
-class GoalSeeking:
-    """Action A_g: v = min(v_max, k_p d) towards the goal, scaled by cos(heading error) >= 0;
-    yaw rate k_psi * heading error (saturated); roll, pitch -> 0; depth held. Reference rows."""
+def waypoint_mission(legs: int, law: str):
+    goals = [
+        {"type": "goal", "goal": [*w, DEPTH], "timeout": 200.0, "max_speed": 0.3} for w in WAYPOINTS[1 : 1 + legs]
+    ]
+    return mission_from_dict({"seabed_depth": SEABED_DEPTH, "law": law, "action": goals}, "robust-waypoints")
 
-    def __init__(
-        self,
-        v_max: float = 0.5,
-        k_p: float = 0.2,
-        k_psi: float = 0.5,
-        r_max: float = 0.2,
-        k_att: float = 1.0,
-        k_z: float = 0.5,
-        reach: float = 1.0,
-    ) -> None:
-        self.v_max, self.k_p, self.k_psi, self.r_max, self.k_att, self.k_z, self.reach = (
-            v_max,
-            k_p,
-            k_psi,
-            r_max,
-            k_att,
-            k_z,
-            reach,
+
+def _specs(label, gains, seeds, legs, max_duration, backend, trace=False) -> list[RunSpec]:
+    yaw = float(np.arctan2(*(WAYPOINTS[1] - WAYPOINTS[0])[::-1]))
+    return [
+        RunSpec(
+            label,
+            law,
+            gains,
+            waypoint_mission(legs, law),
+            (*WAYPOINTS[0], DEPTH),
+            yaw,
+            seed,
+            max_duration,
+            TAIL,
+            backend,
+            keep_trace=trace and seed == seeds[0],
         )
+        for seed in seeds
+        for law in ("adaptive", "pi")
+    ]
 
-    def reference(self, x: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:
-        p, q = x[0:3], x[3:7]
-        rpy = quaternion_to_rpy(q)
-        d = goal - p[:2]
-        distance = float(np.hypot(*d))
-        heading_error = (
-            float(np.angle(np.exp(1j * (np.arctan2(d[1], d[0]) - rpy[2])))) if distance > 0.2 else 0.0
+
+def compare(results: list[dict]) -> dict:
+    """k_l, k_a per seed (T_f = the adaptive run's final time) and their mean and spread."""
+    by_seed: dict = {}
+    for r in results:
+        by_seed.setdefault(r["seed"], {})[r["law"]] = r
+    rows = []
+    for seed, pair in sorted(by_seed.items()):
+        adp, pi = pair["adaptive"], pair["pi"]
+        t_f = adp["completion_time"]
+        if t_f is None:
+            rows.append({"seed": seed, "completed": False})
+            continue
+        e = {
+            "e_adaptive_linear": error_integral(adp["s_linear"], t_f),
+            "e_adaptive_angular": error_integral(adp["s_angular"], t_f),
+            "e_PI_linear": error_integral(pi["s_linear"], t_f),
+            "e_PI_angular": error_integral(pi["s_angular"], t_f),
+        }
+        own = pi["completion_time"] or float(pi["s_linear"].shape[0] * DT)
+        rows.append(
+            {
+                "seed": seed,
+                "completed": pi["completion_time"] is not None,
+                "T_f_s": t_f,
+                "T_PI_s": pi["completion_time"],
+                **e,
+                "k_l": e["e_PI_linear"] / e["e_adaptive_linear"],
+                "k_a": e["e_PI_angular"] / e["e_adaptive_angular"],
+                "k_l_own_T_f": error_integral(pi["s_linear"], own) / e["e_adaptive_linear"],
+                "k_a_own_T_f": error_integral(pi["s_angular"], own) / e["e_adaptive_angular"],
+            }
         )
-        speed = min(self.v_max, self.k_p * distance) * max(0.0, np.cos(heading_error))
-        v = np.zeros(3)
-        if distance > 1e-9:
-            v[:2] = speed * d / distance
-        v[2] = self.k_z * (DEPTH - p[2])
-        rpy_rate = np.array(
-            [
-                -self.k_att * rpy[0],
-                -self.k_att * rpy[1],
-                np.clip(self.k_psi * heading_error, -self.r_max, self.r_max),
-            ]
-        )
-        omega_I = rotation(q) @ euler_rate_matrix_inverse(rpy) @ rpy_rate
-        return np.concatenate((p, q, v, omega_I)), distance
+    done = [r for r in rows if "k_l" in r]
+
+    def stat(key):
+        values = np.array([r[key] for r in done])
+        if values.size == 0:
+            return {"mean": None, "std": None, "min": None, "max": None, "n": 0}
+        return {
+            "mean": float(values.mean()),
+            "std": float(values.std(ddof=1)) if values.size > 1 else 0.0,
+            "min": float(values.min()),
+            "max": float(values.max()),
+            "n": int(values.size),
+        }
+
+    keys = ("k_l", "k_a", "e_adaptive_linear", "e_PI_linear", "e_adaptive_angular", "e_PI_angular")
+    return {"per_seed": rows, **{key: stat(key) for key in keys}, "k_l_own_T_f": stat("k_l_own_T_f")}
 
 
-def drive(
-    loop: ClosedLoop, guidance: GoalSeeking, current: np.ndarray, max_seconds: float, backend: str
-) -> tuple[Trajectory, float | None, list[float]]:
-    """Run through G2..G4 from G1; returns the trajectory, the completion time (None if G4 was
-    not reached within max_seconds) and the arrival times."""
-    step = loop.step_function(backend)
-    steps = int(round(max_seconds / DT))
-    x = loop.initial_state(
-        position=[*WAYPOINTS[0], DEPTH], rpy=[0.0, 0.0, np.arctan2(*(WAYPOINTS[1] - WAYPOINTS[0])[::-1])]
-    )
-    X, Y = [x], []
-    goal, arrivals = 1, []
-    for k in range(steps):
-        ref, distance = guidance.reference(x, WAYPOINTS[goal])
-        if distance < guidance.reach:
-            arrivals.append(k * DT)
-            goal += 1
-            if goal == len(WAYPOINTS):
-                break
-            ref, _ = guidance.reference(x, WAYPOINTS[goal])
-        x, y = step(x, ref, current)
-        X.append(x)
-        Y.append(y)
-    done = arrivals[-1] if len(arrivals) == len(WAYPOINTS) - 1 else None
-    return Trajectory(np.arange(len(X)) * DT, np.array(X), np.array(Y), loop.n_plant, backend), done, arrivals
+def _figures(ctx: RunContext, traced: dict, sweep: dict) -> None:
+    fig, axes = new_figure(2, 2, size=(11, 8), sharex=False)
+    ax = axes[0, 0]
+    ax.plot(WAYPOINTS[:, 1], WAYPOINTS[:, 0], "ks", label="G1..G4")
+    for label, trace in traced.items():
+        ax.plot(trace["position"][:, 1], trace["position"][:, 0], label=label)
+    ax.set_xlabel("y (East) [m]")
+    ax.set_ylabel("x (North) [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title("Waypoint navigation (Fig. 3.25)")
+    ax.legend(fontsize="small")
+    for label, trace in traced.items():
+        t = trace["t"]
+        axes[0, 1].plot(t, trace["force_norm"][: t.size], label=f"{label} force [N]")
+        axes[1, 0].plot(t, trace["moment_norm"][: t.size], label=label)
+    axes[0, 1].set_title("control force norm (Fig. 3.26)")
+    axes[1, 0].set_title("control moment norm [N m] (Fig. 3.27)")
+    for scale, row in sorted(sweep.items()):
+        if row["k_l"]["mean"] is not None:
+            axes[1, 1].errorbar(scale, row["k_l"]["mean"], row["k_l"]["std"], fmt="o", color="C0")
+            axes[1, 1].errorbar(scale, row["k_a"]["mean"], row["k_a"]["std"], fmt="s", color="C1")
+    axes[1, 1].axhline(1.07, color="C0", linestyle=":", label="thesis k_l = 1.07")
+    axes[1, 1].axhline(1.4, color="C1", linestyle=":", label="thesis k_a = 1.4")
+    axes[1, 1].axhline(1.0, color="k", linewidth=0.5)
+    axes[1, 1].set_xscale("log")
+    axes[1, 1].set_xlabel("integral-rate scale (x K_I, both laws)")
+    axes[1, 1].set_title("k_l (o), k_a (s): mean +- std over seeds")
+    for a in (axes[0, 1], axes[1, 0], axes[1, 1]):
+        a.legend(fontsize="small")
+    save(fig, ctx.out_dir / "waypoints.png")
 
 
-def error_integral(traj: Trajectory, t_final: float) -> tuple[float, float]:
-    """Eq. (3.48) for the linear and angular parts of s, up to t_final [s]."""
-    n = min(int(round(t_final / DT)), traj.s.shape[0])
-    s = traj.s[:n]
-    return float(np.sum(np.linalg.norm(s[:, :3], axis=1)) * DT / t_final), float(
-        np.sum(np.linalg.norm(s[:, 3:], axis=1)) * DT / t_final
-    )
+def _error_figure(ctx: RunContext, traced_runs: dict) -> None:
+    fig, axes = new_figure(3, 1, size=(9, 9), sharex=False)
+    for label, r in traced_runs.items():
+        t = np.arange(r["s_linear"].shape[0]) * DT
+        axes[0, 0].plot(t, r["s_linear"], label=label, linewidth=0.7)
+        axes[1, 0].plot(t, r["s_angular"], label=label, linewidth=0.7)
+    axes[0, 0].set_title("linear velocity error norm ||s_l|| [m/s] (Fig. 3.28)")
+    axes[1, 0].set_title("angular velocity error norm ||s_a|| [rad/s] (Fig. 3.29)")
+    adaptive = next(r for r in traced_runs.values() if r["law"] == "adaptive")
+    trace = adaptive["trace"]
+    for j in range(9):
+        axes[2, 0].plot(trace["t"], trace["theta"][:, j], label=PARAMETER_NAMES[j])
+    axes[2, 0].set_title("adaptive law: identified parameters (Fig. 3.30)")
+    axes[2, 0].set_xlabel("t [s]")
+    for a in axes[:, 0]:
+        a.legend(fontsize="small", ncol=3)
+    save(fig, ctx.out_dir / "errors_parameters.png")
 
 
 def run(ctx: RunContext) -> dict:
-    backend, max_seconds = ctx.options["backend"], ctx.options["max_duration"]
-    current = np.array([ctx.options["current_x"], ctx.options["current_y"], 0.0])
-    vehicle = robots.girona500()
-    controllers = {
-        "PI": VelocityPI(K_P=K_P, K_I=K_I),
-        "adaptive (K_theta as rates)": AdaptiveLaw(
-            "persistent", K_s=K_S, K_theta=1.0 / K_THETA, velocity_only=True
-        ),
-        "adaptive (K_theta literal, Eq. 3.5)": AdaptiveLaw(
-            "persistent", K_s=K_S, K_theta=K_THETA, velocity_only=True
-        ),
-    }
-    guidance = GoalSeeking()
-    runs, done, arrivals = {}, {}, {}
-    for i, (label, law) in enumerate(controllers.items()):
-        runs[label], done[label], arrivals[label] = drive(
-            ClosedLoop(vehicle, law, None, DT), guidance, current, max_seconds, backend
-        )
-        ctx.progress(i + 1, len(controllers), "robust-waypoints")
-
-    finished = [t for t in done.values() if t is not None]
-    t_final = min(finished) if finished else max_seconds
-    integrals = {label: error_integral(traj, t_final) for label, traj in runs.items()}
-    comparisons = {}
-    for label in list(controllers)[1:]:
-        e_l, e_a = integrals[label]
-        pi_l, pi_a = integrals["PI"]
-        comparisons[label] = {
-            "e_adaptive_linear": e_l,
-            "e_adaptive_angular": e_a,
-            "e_PI_linear": pi_l,
-            "e_PI_angular": pi_a,
-            "k_l": pi_l / e_l if e_l > 0 else float("inf"),
-            "k_a": pi_a / e_a if e_a > 0 else float("inf"),
-            "better": [
-                better("linear error integral (3.48)", {label: e_l, "PI": pi_l}),
-                better("angular error integral (3.48)", {label: e_a, "PI": pi_a}),
-            ],
-        }
-
-    fig, axes = new_figure(2, 2, size=(11, 8), sharex=False)
-    plot_path(axes[0, 0], runs, WAYPOINTS, "G1..G4", "ks", "Waypoint navigation in the current (Fig. 3.25)")
-    for label, traj in runs.items():
-        axes[0, 1].plot(traj.t[1:], np.linalg.norm(traj.tau_c[:, 3:], axis=1), label=label)
-        axes[1, 0].plot(traj.t[1:], np.linalg.norm(traj.s[:, :3], axis=1), label=label)
-        axes[1, 1].plot(traj.t[1:], np.linalg.norm(traj.s[:, 3:], axis=1), label=label)
-    axes[0, 1].set_title("control moment norm [N m] (Fig. 3.27)")
-    axes[1, 0].set_title("linear velocity error norm [m/s] (Fig. 3.28)")
-    axes[1, 1].set_title("angular velocity error norm [rad/s] (Fig. 3.29)")
-    for a in (axes[0, 1], axes[1, 0], axes[1, 1]):
-        a.set_xlabel("t [s]")
-        a.legend(fontsize="small")
-    save(fig, ctx.out_dir / "waypoints.png")
-    fig, axes = new_figure(1, 1, size=(8, 4))
-    label = "adaptive (K_theta as rates)"
-    plot_parameters(
-        axes[0, 0],
-        runs[label],
-        controllers[label].parameter_names,
-        range(9),
-        f"{label}: parameters (Fig. 3.30)",
-    )
-    save(fig, ctx.out_dir / "parameters.png")
-
-    return {
-        "vehicle": repr(vehicle),
-        "stand_in": (
-            "ROBUST's UVMS has no published model: Girona 500 (UWSim parameters) with direct wrench "
-            "actuation stands in, so the numbers test the mechanism, not the sea trial."
-        ),
-        "current_I_m_s": current,
-        "gains": {"K_s": K_S, "K_theta": K_THETA, "K_P": K_P, "K_I": K_I},
-        "backend": runs["PI"].backend,
-        "completion_time_s": done,
-        "arrival_times_s": arrivals,
-        "T_f_s": t_final,
-        "error_integrals_3_48": comparisons,
-        "verdict": [
-            f"{label}: k_l = {c['k_l']:.3g}, k_a = {c['k_a']:.3g} (> 1: adaptive better; the sea trial: 1.07, 1.4); "
-            + (
-                "adaptive better"
-                if c["k_l"] > 1 and c["k_a"] > 1
-                else "PI better"
-                if c["k_l"] < 1 and c["k_a"] < 1
-                else "mixed"
+    o = ctx.options
+    seeds = list(range(int(o["seeds"])))
+    legs, max_duration, backend = int(o["legs"]), float(o["max_duration"]), o["backend"]
+    scales = [float(v) for v in str(o["sweep"]).split(",") if v.strip()]
+    sweep_seeds = list(range(int(o["sweep_seeds"])))
+    shipped_seeds = list(range(int(o["shipped_seeds"])))
+    jobs = {"fair": _specs("fair", fair_gains(), seeds, legs, max_duration, backend, trace=True)}
+    for scale in scales:
+        if scale != 1.0:
+            jobs[f"sweep x{scale:g}"] = _specs(
+                f"sweep x{scale:g}", fair_gains(scale), sweep_seeds, legs, max_duration, backend
             )
-            for label, c in comparisons.items()
-        ],
-        "thesis_sea_trial": THESIS,
-        "final_parameters": {
-            label: parameter_dict(controllers[label].parameter_names, runs[label].law_state[-1])
-            for label in list(controllers)[1:]
+    if shipped_seeds:
+        jobs["shipped"] = _specs("shipped", shipped_gains(), shipped_seeds, legs, max_duration, backend)
+    flat = [spec for specs in jobs.values() for spec in specs]
+    workers = int(o["workers"]) if int(o["workers"]) > 0 else None
+    results = run_campaign(run_one, flat, workers=workers, progress=ctx.progress, label="robust-waypoints")
+    grouped: dict = {}
+    for spec, result in zip(flat, results):
+        grouped.setdefault(spec.label, []).append(result)
+    comparisons = {label: compare(rs) for label, rs in grouped.items()}
+    sweep = {1.0: comparisons["fair"]}
+    sweep.update({s: comparisons[f"sweep x{s:g}"] for s in scales if s != 1.0})
+
+    traced_runs = {
+        f"{r['law']} (seed {r['seed']})": r for r in grouped["fair"] if "trace" in r
+    }
+    _figures(ctx, {label: r["trace"] for label, r in traced_runs.items()}, sweep)
+    _error_figure(ctx, traced_runs)
+    fair = comparisons["fair"]
+    return {
+        "setup": {
+            "vehicle": "robots.robust_auv() (ROBUST-like three-torpedo stand-in; estimates)",
+            "actuators": "robots.robust_actuators(): 8 Yoerger thrusters, k1 = 0.5015, k2 = -0.5 s/m, +-24 V",
+            "sensors": "robots.vehicle.sensors.NavigationSensors() defaults (USBL 1 Hz 0.15 m, DVL 5 Hz 0.01 m/s, ...)",
+            "current": CURRENT_NOTE,
+            "kinematic_layer": "STPIK on taskqp/mission/actions/goal.toml, 10 Hz, max speed 0.3 m/s",
+            "dynamic_layer": "taskqp.control.switched at 100 Hz, s = nu_d - nu_measured (3.47)",
+            "legs": legs,
+            "depth_m": DEPTH,
+            "T_f": "the adaptive run's completion time, for both runs of a seed (thesis §3.4.1)",
         },
+        "gains_thesis": {"K_s": K_S, "K_theta": K_THETA, "K_P": K_P, "K_I": K_I},
+        "integral_rates": {
+            "fair": integral_rate_table(fair_gains()),
+            "shipped": integral_rate_table(shipped_gains()),
+            "mapping": (
+                "k_axis = [G_Fx, G_Fy, G_Fz, G_Mx + G_GBy, G_My + G_GBx, G_Mz] with G = K_theta^-1 "
+                "(taskqp.control.tuning.axis_integral_rates); the fair rates are "
+                "matched_adaptation_rates(K_I), so k_axis = K_I exactly"
+            ),
+        },
+        "seeds": len(seeds),
+        "k_l": fair["k_l"],
+        "k_a": fair["k_a"],
+        "thesis_sea_trial": THESIS,
+        "comparisons": comparisons,
+        "sweep_k": {
+            f"x{s:g}": {"k_l": sweep[s]["k_l"], "k_a": sweep[s]["k_a"]} for s in sorted(sweep)
+        },
+        "verdict": (
+            f"fair: k_l = {fair['k_l']['mean']} +- {fair['k_l']['std']}, k_a = {fair['k_a']['mean']} +- "
+            f"{fair['k_a']['std']} over {fair['k_l']['n']} seeds (thesis 1.07, 1.4; > 1: adaptive better)"
+        ),
+        "timeline_seed0": {label: r["timeline"] for label, r in traced_runs.items()},
     }
 
 
 EXPERIMENT = Experiment(
     name="robust-waypoints",
     description=(
-        "§3.4.1: waypoints G1..G4 in a current, velocity-only adaptive (3.47) vs PI with the "
-        "thesis' gains, error integrals (3.48)"
+        "§3.4.1: waypoints G1..G4 (A_g) on the ROBUST-like vehicle in a current, velocity-only adaptive "
+        "(3.47) vs PI with matched integral action, e of (3.48), k_l and k_a over seeds"
     ),
     run=run,
     options=(
-        Option(
-            "max_duration",
-            float,
-            600.0,
-            "stop after this many seconds even if G4 is not reached (e.g. 20 for a smoke run)",
-        ),
-        Option("current_x", float, THESIS_CURRENT[0], "inertial current, north [m/s]"),
-        Option("current_y", float, THESIS_CURRENT[1], "inertial current, east [m/s]"),
+        Option("seeds", int, 10, "seeds per law of the fair comparison"),
+        Option("sweep", str, "0.25,0.5,2", "integral-rate scales of the sweep (comma list; '' = none)"),
+        Option("sweep_seeds", int, 3, "seeds per law and sweep point"),
+        Option("shipped_seeds", int, 3, "seeds per law of the shipped variant (0 = skip it)"),
+        Option("legs", int, 3, "how many of G2, G3, G4 to visit (1 for a smoke run)"),
+        Option("max_duration", float, 500.0, "stop a run after this many seconds [s]"),
+        Option("workers", int, 0, "processes (0 = one per core, 1 = in-process)"),
         BACKEND_OPTION,
     ),
 )

@@ -8,8 +8,8 @@ order. Body frame NED: x forward, y starboard, z down; the origin at the frame's
 Geometry (estimates): two lower torpedoes at y = +-0.5 m, z = +0.15 m and one upper at
 y = 0, z = -0.30 m, each 2.0 m long and 0.20 m in diameter (about 64 kg displaced), plus the
 frame, batteries and a folded 7-DOF arm forward. Totals: m = 250 kg, slightly positive
-(B - W = +5 N), centre of gravity 0.01 m forward and 0.08 m below the centre of buoyancy
-(the arm's weight forward: a constant pitch moment of 25 N m, a few degrees of trim; the
+(B - W = +5 N), centre of gravity 0.005 m forward and 0.08 m below the centre of buoyancy
+(the arm's weight forward: a constant pitch moment of 12 N m, a few degrees of trim; the
 CG/CB offset gives the current something to tilt), added mass anisotropic (surge ~8% of the displaced mass, sway and heave
 about 1-1.2 times it: a slender body), so a current across the hull makes a Munk yaw moment
 (Y_vdot - X_udot) u_r v_r through C_A(nu_r) nu_r of Eq. (2.20).
@@ -59,7 +59,7 @@ def robust_auv() -> VehicleParameters:
         source="estimates from the thesis' Fig. 3.22 geometry; see robots.vehicle.robust",
         mass=mass,
         inertia=np.diag([48.0, 90.0, 110.0]),
-        r_g=np.array([0.01, 0.0, 0.08]),
+        r_g=np.array([0.005, 0.0, 0.08]),
         r_b=np.array([0.0, 0.0, 0.0]),
         volume=volume,
         added_mass=added,
