@@ -67,6 +67,7 @@ class RunSpec:
     tail: float
     backend: str
     keep_trace: bool = False
+    law_switches: tuple = ()  # ((time [s], law), ...) run-time switches of the dynamic layer
 
 
 _CACHE: dict = {}
@@ -96,6 +97,7 @@ def run_one(spec: RunSpec) -> dict:
         max_duration=spec.max_duration,
         tail=spec.tail,
         backend=spec.backend,
+        law_switches=dict(spec.law_switches),
     )
     out = {
         "label": spec.label,

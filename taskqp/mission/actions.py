@@ -6,13 +6,16 @@ plus how the mission's targets enter it and when its control objectives are met.
 | HOLD | ``hold`` | (the pose at entry) | none: the default state |
 | A_a | ``heading_alignment`` | ``target`` [m] | heading error to the target < ``heading`` (0.05 rad) |
 | A_g | ``goal`` | ``goal`` [m] | distance to the goal < ``position`` (1.0 m) |
-| A_p | ``positioning`` | ``nodule`` [m], ``standoff`` [m] | laser point error < ``position`` (0.15 m), laser angle < ``angle`` (0.05 rad) |
-| A_d | ``landing`` | ``nodule`` [m], ``altitude`` [m] | altitude error < ``altitude`` (0.05 m), laser angle < ``angle`` (0.1 rad) |
+| A_p | ``positioning`` | ``nodule`` [m], ``standoff`` [m] | laser point error < ``position`` (0.3 m), laser angle < ``angle`` (0.2 rad) |
+| A_d | ``landing`` | ``nodule`` [m], ``altitude`` [m] | altitude error < ``altitude`` (0.05 m), laser point's horizontal distance < ``position`` (0.3 m) |
 
 The position references of A_g and A_p are saturated: the task's target is a carrot at most
 ``max_speed / gain`` metres from the vehicle (default 0.5 m/s), so the KCL sends at most that
 speed whatever the distance (the thesis moves "using the distance error ... without imposing a
 trajectory", §3.4.1). A_g's heading follows the bearing of that velocity, frozen within 1 m.
+A_p and A_d hold the heading at entry above the nodule tasks (the laser point is 0.9 m forward,
+so otherwise they would steer it with the yaw). The A_p tolerances are set by the USBL noise
+(0.15 m): 0.3 m on the laser point and 0.2 rad on the laser angle (atan(0.3 / 1.5)).
 """
 
 from __future__ import annotations
@@ -172,9 +175,10 @@ def _landing_enter(ctx: ActionContext, state) -> None:
 
 
 def _landing_objectives(ctx: ActionContext, state) -> dict:
+    laser = ctx.task("nodule_distance").value(state)
     return {
         "altitude": float(abs(ctx.task("landing_altitude").error(state)[0])),
-        "angle": float(ctx.task("laser_alignment").value(state)[0]),
+        "position": float(np.hypot(*(np.asarray(ctx.targets["nodule"])[:2] - laser[:2]))),
     }
 
 
@@ -205,7 +209,7 @@ ACTIONS: dict[str, ActionSpec] = {
             "positioning.toml",
             ("nodule",),
             {"standoff": 1.5, "max_speed": 0.3},
-            {"position": 0.15, "angle": 0.05},
+            {"position": 0.3, "angle": 0.2},
             _nodule_enter,
             _nodule_tick,
             _positioning_objectives,
@@ -215,7 +219,7 @@ ACTIONS: dict[str, ActionSpec] = {
             "landing.toml",
             ("nodule",),
             {"altitude": 0.1, "max_speed": 0.3},
-            {"altitude": 0.05, "angle": 0.1},
+            {"altitude": 0.05, "position": 0.3},
             _landing_enter,
             _nothing,
             _landing_objectives,
