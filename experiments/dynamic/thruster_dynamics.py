@@ -9,7 +9,11 @@ checked against Eq. (3.46) for the BlueROV2 Heavy geometry and for the planar la
 
 Stand-ins: the thesis uses the open-frame vehicle of its ref. [17] and Yoerger's experimentally
 determined thruster parameters, neither published there; here the BlueROV2 Heavy with a Yoerger
-model sized to its T200 thrusters (``robots.t200``; k1 = 1, k2 = -0.5 s/m illustrative).
+model sized to its T200 thrusters (``robots.t200``; k2 = -0.5 s/m illustrative). k1 of Eq. (3.25)
+is 0.5015 (``robots.vehicle.robust.THESIS_K1``): the designer's K_inf_hat = C_t beta / alpha omits
+k1, and the vertical thrusters see no axial inflow, so at steady state K_eq's heave/roll/pitch
+diagonal is k1 exactly; the thesis prints 0.5015 there (with k1 = 1 it was 1, and F_z was not
+distorted at all).
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from experiments.dynamic.vehicle_runs import (
 )
 from experiments.plotting import new_figure, save
 from robots.actuation.thrusters import effective_gains, equivalent_gain_matrix
+from robots.vehicle.robust import THESIS_K1
 from taskqp.control import ClosedLoop
 from taskqp.control.references import Segment, pose_references
 from taskqp.control.tuning import adaptive_law
@@ -81,7 +86,7 @@ def k_eq_at_last_sample(loop: ClosedLoop, traj, current: np.ndarray) -> tuple[np
 def run(ctx: RunContext) -> dict:
     scale, backend = ctx.options["time_scale"], ctx.options["backend"]
     vehicle = robots.bluerov2_heavy()
-    thruster = robots.t200(k1=1.0, k2=-0.5)
+    thruster = robots.t200(k1=THESIS_K1, k2=-0.5)
     law = adaptive_law(vehicle, bandwidth=1.0)
     names = law.parameter_names
     refs = pose_references(
@@ -188,6 +193,12 @@ def run(ctx: RunContext) -> dict:
         "final_parameters": {label: parameter_dict(names, th) for label, th in theta.items()},
         "K_eq_last_sample": {label: K.round(4) for label, K in k_eq.items()},
         "K_eq_thesis": THESIS_K_EQ,
+        "K_eq_diagonal_beside_thesis": {
+            label: {"taskqp": np.diag(k_eq[label]).round(4), "thesis": np.diag(THESIS_K_EQ[label])}
+            for label in THESIS_K_EQ
+            if label in k_eq
+        },
+        "k1": THESIS_K1,
         "voltages_last_sample_V": {label: v.round(4) for label, v in voltages.items()},
         "K_eq_note": (
             "Without current the last sample's horizontal voltages are ~0 (station keeping in still "

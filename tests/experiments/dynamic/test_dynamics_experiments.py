@@ -39,11 +39,31 @@ def test_thruster_dynamics_short(tmp_path):
 
 
 def test_robust_waypoints_short(tmp_path):
-    """robust-waypoints for 15 s: the error integrals (3.48) and ratios are reported beside the thesis'."""
-    summary = run(tmp_path, "robust-waypoints", "--max-duration", "15")
-    comparison = summary["error_integrals_3_48"]["adaptive (K_theta as rates)"]
-    assert comparison["e_PI_linear"] > 0 and comparison["k_l"] > 0
+    """robust-waypoints on one leg (G1 -> G2), 2 seeds, the shipped variant on 1: the error
+    integrals (3.48) and k_l, k_a with their spread are reported beside the thesis', and the
+    fair set-up's integral rates equal K_I per axis."""
+    summary = run(
+        tmp_path, "robust-waypoints", "--seeds", "2", "--sweep", "", "--shipped-seeds", "1", "--legs", "1",
+        "--max-duration", "120", "--workers", "1",
+    )
+    fair = summary["comparisons"]["fair"]
+    assert fair["k_l"]["n"] == 2 and fair["k_l"]["mean"] > 0 and fair["k_a"]["std"] >= 0
+    assert all(row["e_PI_linear"] > 0 for row in fair["per_seed"])
     assert summary["thesis_sea_trial"]["k_a"] == 1.4
+    rates = summary["integral_rates"]["fair"]
+    assert rates["adaptive_equivalent_integral_rate"] == rates["PI_K_I"]
+    assert summary["integral_rates"]["shipped"]["adaptive_equivalent_integral_rate"] == [40, 40, 20, 40, 40, 50]
+    assert summary["comparisons"]["shipped"]["k_l"]["n"] == 1
+
+
+def test_robust_mission_short(tmp_path):
+    """robust-mission for 40 s with a run-time switch to the PI at 5 s: HOLD -> A_a -> HOLD -> A_g."""
+    summary = run(tmp_path, "robust-mission", "--max-duration", "40", "--switch-at", "5")
+    assert summary["timeline"][1].endswith("HOLD -> A_a")
+    assert any("A_a -> HOLD" in line for line in summary["timeline"])
+    assert any("HOLD -> A_g" in line for line in summary["timeline"])
+    assert any("dynamic layer -> pi" in line for line in summary["timeline"])
+    assert summary["actions"][0]["action"] == "A_a" and summary["actions"][0]["outcome"] == "met"
 
 
 def test_bench_dynamics_prints_steps_per_second(capsys):
