@@ -108,7 +108,9 @@ EXPERIMENT = Experiment(
     options=(
         Option("mission", str, "robust_nodule.toml", "mission file (a bundled name or a path)"),
         Option("seed", int, 0, "seed of the current and the sensor noise"),
-        Option("switch_at", float, 0.0, "switch the dynamic layer (adaptive <-> PI) at this time [s]; 0 = never"),
+        Option(
+            "switch_at", float, 0.0, "switch the dynamic layer (adaptive <-> PI) at this time [s]; 0 = never"
+        ),
         Option("max_duration", float, 600.0, "stop after this many seconds [s]"),
         BACKEND_OPTION,
     ),

@@ -59,7 +59,8 @@ TAIL = 60.0
 
 def waypoint_mission(legs: int, law: str):
     goals = [
-        {"type": "goal", "goal": [*w, DEPTH], "timeout": 200.0, "max_speed": 0.3} for w in WAYPOINTS[1 : 1 + legs]
+        {"type": "goal", "goal": [*w, DEPTH], "timeout": 200.0, "max_speed": 0.3}
+        for w in WAYPOINTS[1 : 1 + legs]
     ]
     return mission_from_dict({"seabed_depth": SEABED_DEPTH, "law": law, "action": goals}, "robust-waypoints")
 
@@ -211,9 +212,7 @@ def run(ctx: RunContext) -> dict:
     sweep = {1.0: comparisons["fair"]}
     sweep.update({s: comparisons[f"sweep x{s:g}"] for s in scales if s != 1.0})
 
-    traced_runs = {
-        f"{r['law']} (seed {r['seed']})": r for r in grouped["fair"] if "trace" in r
-    }
+    traced_runs = {f"{r['law']} (seed {r['seed']})": r for r in grouped["fair"] if "trace" in r}
     _figures(ctx, {label: r["trace"] for label, r in traced_runs.items()}, sweep)
     _error_figure(ctx, traced_runs)
     fair = comparisons["fair"]
@@ -244,9 +243,7 @@ def run(ctx: RunContext) -> dict:
         "k_a": fair["k_a"],
         "thesis_sea_trial": THESIS,
         "comparisons": comparisons,
-        "sweep_k": {
-            f"x{s:g}": {"k_l": sweep[s]["k_l"], "k_a": sweep[s]["k_a"]} for s in sorted(sweep)
-        },
+        "sweep_k": {f"x{s:g}": {"k_l": sweep[s]["k_l"], "k_a": sweep[s]["k_a"]} for s in sorted(sweep)},
         "verdict": (
             f"fair: k_l = {fair['k_l']['mean']} +- {fair['k_l']['std']}, k_a = {fair['k_a']['mean']} +- "
             f"{fair['k_a']['std']} over {fair['k_l']['n']} seeds (thesis 1.07, 1.4; > 1: adaptive better)"

@@ -10,9 +10,9 @@ y = 0, z = -0.30 m, each 2.0 m long and 0.20 m in diameter (about 64 kg displace
 frame, batteries and a folded 7-DOF arm forward. Totals: m = 250 kg, slightly positive
 (B - W = +5 N), centre of gravity 0.005 m forward and 0.08 m below the centre of buoyancy
 (the arm's weight forward: a constant pitch moment of 12 N m, a few degrees of trim; the
-CG/CB offset gives the current something to tilt), added mass anisotropic (surge ~8% of the displaced mass, sway and heave
-about 1-1.2 times it: a slender body), so a current across the hull makes a Munk yaw moment
-(Y_vdot - X_udot) u_r v_r through C_A(nu_r) nu_r of Eq. (2.20).
+CG/CB offset gives the current something to tilt), added mass anisotropic (surge ~8% of the
+displaced mass, sway and heave about 1-1.2 times it: a slender body), so a current across the
+hull makes a Munk yaw moment (Y_vdot - X_udot) u_r v_r through C_A(nu_r) nu_r of Eq. (2.20).
 
 Thrusters (8, estimates): a stern propeller on each torpedo (surge, yaw, pitch), two tunnel
 thrusters through the upper torpedo (sway, yaw, roll) and three vertical ones (heave, roll,

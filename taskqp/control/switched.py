@@ -26,8 +26,8 @@ import casadi as ca
 import numpy as np
 
 from robots.errors import TaskqpError
-from robots.vehicle.parameters import VehicleParameters
 from robots.vehicle.model import rotation
+from robots.vehicle.parameters import VehicleParameters
 from robots.vehicle.plant import Plant
 from taskqp.control import symbolic as sx
 from taskqp.control.codegen import AUTO, CompiledFunction, compile_function

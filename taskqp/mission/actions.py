@@ -1,13 +1,13 @@
 """The ROBUST actions (thesis §3.4): each a bundled hierarchy (``taskqp/mission/actions/*.toml``)
 plus how the mission's targets enter it and when its control objectives are met.
 
-| action | name | targets | objectives (default tolerance) |
-|---|---|---|---|
-| HOLD | ``hold`` | (the pose at entry) | none: the default state |
-| A_a | ``heading_alignment`` | ``target`` [m] | heading error to the target < ``heading`` (0.05 rad) |
-| A_g | ``goal`` | ``goal`` [m] | distance to the goal < ``position`` (1.0 m) |
-| A_p | ``positioning`` | ``nodule`` [m], ``standoff`` [m] | laser point error < ``position`` (0.3 m), laser angle < ``angle`` (0.2 rad) |
-| A_d | ``landing`` | ``nodule`` [m], ``altitude`` [m] | altitude error < ``altitude`` (0.05 m), laser point's horizontal distance < ``position`` (0.3 m) |
+- HOLD (``hold``): keeps the pose at entry; no objectives (the default state).
+- A_a (``heading_alignment``, ``target`` [m]): heading error to the target < ``heading`` (0.05 rad).
+- A_g (``goal``, ``goal`` [m]): distance to the goal < ``position`` (1.0 m).
+- A_p (``positioning``, ``nodule`` [m], ``standoff`` [m]): laser point error < ``position``
+  (0.3 m), laser angle < ``angle`` (0.2 rad).
+- A_d (``landing``, ``nodule`` [m], ``altitude`` [m]): altitude error < ``altitude`` (0.05 m),
+  the laser point's horizontal distance to the nodule < ``position`` (0.3 m).
 
 The position references of A_g and A_p are saturated: the task's target is a carrot at most
 ``max_speed / gain`` metres from the vehicle (default 0.5 m/s), so the KCL sends at most that
@@ -201,7 +201,13 @@ ACTIONS: dict[str, ActionSpec] = {
             _align_objectives,
         ),
         ActionSpec(
-            "goal", "goal.toml", ("goal",), {"max_speed": 0.5}, {"position": 1.0}, _goal_enter, _goal_tick,
+            "goal",
+            "goal.toml",
+            ("goal",),
+            {"max_speed": 0.5},
+            {"position": 1.0},
+            _goal_enter,
+            _goal_tick,
             _goal_objectives,
         ),
         ActionSpec(

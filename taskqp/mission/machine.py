@@ -124,7 +124,9 @@ class MissionControl:
             if met:
                 self._met_since = t if self._met_since is None else self._met_since
                 if t - self._met_since >= self.command.settle:
-                    detail = ", ".join(f"{k} {errors[k]:.3g} < {self.command.tolerances[k]:g}" for k in errors)
+                    detail = ", ".join(
+                        f"{k} {errors[k]:.3g} < {self.command.tolerances[k]:g}" for k in errors
+                    )
                     self._emit(t, "objective", f"met: {detail}")
                     self.hold(state, t, "met")
             else:

@@ -128,13 +128,13 @@ def mission_from_dict(document: dict, source: str = "mission") -> Mission:
     """A :class:`Mission` from the parsed TOML structure (see the module docstring)."""
     for key in document:
         if key not in _TOP_KEYS:
-            raise TaskqpError(f"{source}: unknown top-level key {key!r}; valid: {', '.join(sorted(_TOP_KEYS))}")
+            raise TaskqpError(
+                f"{source}: unknown top-level key {key!r}; valid: {', '.join(sorted(_TOP_KEYS))}"
+            )
     entries = document.get("action")
     if not isinstance(entries, list) or not entries:
         raise TaskqpError(f"{source}: needs at least one [[action]] table")
-    commands = tuple(
-        action_command(entry, f"{source}: action {i + 1}") for i, entry in enumerate(entries)
-    )
+    commands = tuple(action_command(entry, f"{source}: action {i + 1}") for i, entry in enumerate(entries))
     return Mission(
         actions=commands,
         seabed_depth=_number(document.get("seabed_depth", 30.0), source, "seabed_depth"),

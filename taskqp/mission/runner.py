@@ -93,7 +93,9 @@ def run_mission(
     if current is None:
         currents = np.zeros((steps, 3))
     else:
-        currents = OceanCurrent(current.mean, current.mu, current.sigma, current.seed + seed).sample(steps, dt)
+        currents = OceanCurrent(current.mean, current.mu, current.sigma, current.seed + seed).sample(
+            steps, dt
+        )
     control = MissionControl(robot, mission)
     step = layer.compiled(per_tick, backend)
     x = layer.initial_state(position, [0.0, 0.0, yaw])

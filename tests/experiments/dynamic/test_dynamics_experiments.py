@@ -43,8 +43,20 @@ def test_robust_waypoints_short(tmp_path):
     integrals (3.48) and k_l, k_a with their spread are reported beside the thesis', and the
     fair set-up's integral rates equal K_I per axis."""
     summary = run(
-        tmp_path, "robust-waypoints", "--seeds", "2", "--sweep", "", "--shipped-seeds", "1", "--legs", "1",
-        "--max-duration", "120", "--workers", "1",
+        tmp_path,
+        "robust-waypoints",
+        "--seeds",
+        "2",
+        "--sweep",
+        "",
+        "--shipped-seeds",
+        "1",
+        "--legs",
+        "1",
+        "--max-duration",
+        "120",
+        "--workers",
+        "1",
     )
     fair = summary["comparisons"]["fair"]
     assert fair["k_l"]["n"] == 2 and fair["k_l"]["mean"] > 0 and fair["k_a"]["std"] >= 0
@@ -52,7 +64,14 @@ def test_robust_waypoints_short(tmp_path):
     assert summary["thesis_sea_trial"]["k_a"] == 1.4
     rates = summary["integral_rates"]["fair"]
     assert rates["adaptive_equivalent_integral_rate"] == rates["PI_K_I"]
-    assert summary["integral_rates"]["shipped"]["adaptive_equivalent_integral_rate"] == [40, 40, 20, 40, 40, 50]
+    assert summary["integral_rates"]["shipped"]["adaptive_equivalent_integral_rate"] == [
+        40,
+        40,
+        20,
+        40,
+        40,
+        50,
+    ]
     assert summary["comparisons"]["shipped"]["k_l"]["n"] == 1
 
 

@@ -32,7 +32,9 @@ def random_case(rng):
 
 def test_matched_rates_give_K_I_on_every_axis():
     assert np.allclose(axis_integral_rates(matched_adaptation_rates(K_I)), K_I)
-    assert np.allclose(axis_integral_rates(matched_adaptation_rates([1, 2, 3, 4, 5, 6.0], 0.3)), [1, 2, 3, 4, 5, 6])
+    assert np.allclose(
+        axis_integral_rates(matched_adaptation_rates([1, 2, 3, 4, 5, 6.0], 0.3)), [1, 2, 3, 4, 5, 6]
+    )
     # the printed K_theta used as rates (the shipped comparison): 2-28x slower than K_I
     printed = axis_integral_rates([20, 20, 20, 40, 40, 20, 20, 20, 50.0])
     assert np.allclose(printed, [40, 40, 20, 40, 40, 50])
@@ -103,8 +105,17 @@ def test_laws_equal_the_reference_implementations():
 
 def test_symbolic_law_equals_numpy():
     rng = np.random.default_rng(4)
-    R, nu, ref, th, w, p = (ca.SX.sym(n, *shape) for n, shape in
-                            (("R", (3, 3)), ("nu", (6, 1)), ("ref", (13, 1)), ("th", (9, 1)), ("w", (6, 1)), ("p", (34, 1))))
+    R, nu, ref, th, w, p = (
+        ca.SX.sym(n, *shape)
+        for n, shape in (
+            ("R", (3, 3)),
+            ("nu", (6, 1)),
+            ("ref", (13, 1)),
+            ("th", (9, 1)),
+            ("w", (6, 1)),
+            ("p", (34, 1)),
+        )
+    )
     f = ca.Function("f", [R, nu, ref, th, w, p], list(law_outputs(R, nu, ref, th, w, p, DT)))
     for law in ("adaptive", "pi"):
         q, nu_v, ref_v = random_case(rng)
@@ -119,14 +130,15 @@ def test_bumpless_switch_keeps_tau_continuous():
     n = layer.n_plant
     x[n + 9 : n + 15] = [5.0, -3.0, 20.0, 1.0, -2.0, 4.0]  # the PI's integral wrench
     m = layer.measurement(x)
-    Y_tau = lambda z: law_outputs_np(  # noqa: E731
-        rotation(m[3:7]), m[7:13], np.r_[m[:7], np.zeros(6)], z[n : n + 9], z[n + 9 : n + 15],
-        matched().vector(law), DT)[0]
-    law = "pi"
-    before = Y_tau(x)
-    law = "adaptive"
-    x2 = bumpless("adaptive", x, n)
-    assert np.allclose(Y_tau(x2), before, atol=1e-9)
+
+    def tau(z, law):
+        theta, w = z[n : n + 9], z[n + 9 : n + 15]
+        ref = np.r_[m[:7], np.zeros(6)]
+        return law_outputs_np(rotation(m[3:7]), m[7:13], ref, theta, w, matched().vector(law), DT)[0]
+
+    assert np.allclose(tau(bumpless("adaptive", x, n), "adaptive"), tau(x, "pi"), atol=1e-9)
+    y = bumpless("adaptive", x, n)
+    assert np.allclose(tau(bumpless("pi", y, n), "pi"), tau(y, "adaptive"), atol=1e-9)
 
 
 def test_sensors_rates_and_seed():

@@ -131,7 +131,9 @@ def test_mission_errors_name_the_action_and_the_key(entry, words):
 
 def test_mission_file_errors_name_the_file_and_second_action(tmp_path):
     path = tmp_path / "bad.toml"
-    path.write_text('[[action]]\ntype = "A_a"\ntarget = [0, 1, 2]\n\n[[action]]\ntype = "A_p"\nstandoff = 1.0\n')
+    path.write_text(
+        '[[action]]\ntype = "A_a"\ntarget = [0, 1, 2]\n\n[[action]]\ntype = "A_p"\nstandoff = 1.0\n'
+    )
     with pytest.raises(TaskqpError, match=r"bad.toml: action 2 \(positioning\): missing key 'nodule'"):
         load_mission(path)
     with pytest.raises(TaskqpError, match="unknown top-level key 'actions'"):
