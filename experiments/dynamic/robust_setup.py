@@ -22,7 +22,7 @@ K_THETA = np.array([20, 20, 20, 40, 40, 20, 20, 20, 50.0])
 K_P = K_S.copy()
 K_I = np.array([83, 208, 554, 0, 0, 152.0])
 #: the mean current of §3.3.1/§3.4.1 [m/s], plus a Gauss-Markov deviation (stationary std ~0.035 m/s)
-CURRENT = robots.OceanCurrent(mean=[0.2, 0.2, 0.0], mu=0.01, sigma=0.005, seed=1000)
+CURRENT = robots.OceanCurrent(mean=np.array([0.2, 0.2, 0.0]), mu=0.01, sigma=0.005, seed=1000)
 CURRENT_NOTE = (
     "nu_c = [0.2, 0.2, 0] m/s plus a first-order Gauss-Markov deviation per axis (mu = 0.01 1/s, "
     "sigma = 0.005 m/s^2/sqrt(Hz): stationary std 0.035 m/s, correlation time 100 s), seeded per run"

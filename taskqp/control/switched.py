@@ -202,7 +202,7 @@ class SwitchedLayer:
                 )
             ]
             x0 = ca.MX.sym("x0", self.n_states)
-            batch = ca.Function(f"robust_layer{int(steps)}", [x0, *sym], accumulated(x0, *sym))
+            batch = ca.Function(f"robust_layer{int(steps)}", [x0, *sym], accumulated.call([x0, *sym]))
             self._functions[key] = compile_function(
                 batch, cache=cache, compiler=AUTO if backend == "compiled" else None
             )

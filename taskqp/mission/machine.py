@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from robots.uvms import UVMS
+from taskqp.errors import TaskqpError
+from taskqp.hierarchy.levels import Hierarchy
 from taskqp.mission.actions import HOLD, SYMBOLS, ActionContext, action_spec, build_hierarchy
 from taskqp.mission.mission_file import ActionCommand, Mission
 from taskqp.solvers.stpik.solver import STPIK
@@ -57,7 +59,7 @@ class MissionControl:
         limits = np.full(robot.nv, np.inf)
         limits[:6] = velocity_limits
         self._limits = limits
-        self._solvers: dict[str, tuple[STPIK, object]] = {}
+        self._solvers: dict[str, tuple[STPIK, Hierarchy]] = {}
         self.queue: deque[ActionCommand] = deque(mission.actions if mission else ())
         self.events: list[Event] = []
         self.state = HOLD
@@ -70,7 +72,7 @@ class MissionControl:
         self._started = False
 
     # ----------------------------------------------------------------- transitions
-    def _solver(self, name: str) -> tuple[STPIK, object]:
+    def _solver(self, name: str) -> tuple[STPIK, Hierarchy]:
         if name not in self._solvers:
             hierarchy = build_hierarchy(action_spec(name), self.robot, self.seabed_depth)
             self._solvers[name] = (STPIK(hierarchy, velocity_limits=self._limits), hierarchy)
@@ -117,24 +119,24 @@ class MissionControl:
             hold_for = float(self.command.targets.get("duration", 0.0)) if self.command else 0.0
             if t - self.entered >= hold_for:
                 self._enter(self.queue.popleft(), state, t)
-        spec = action_spec(self.state)
+        command, context = self.command, self.context
+        if command is None or context is None:  # unreachable: the first tick entered HOLD
+            raise TaskqpError("MissionControl has no active action")
         if self.state != HOLD:
-            errors = spec.objectives(self.context, state)
-            met = all(errors[k] < tol for k, tol in self.command.tolerances.items())
+            errors = action_spec(self.state).objectives(context, state)
+            met = all(errors[k] < tol for k, tol in command.tolerances.items())
             if met:
                 self._met_since = t if self._met_since is None else self._met_since
-                if t - self._met_since >= self.command.settle:
-                    detail = ", ".join(
-                        f"{k} {errors[k]:.3g} < {self.command.tolerances[k]:g}" for k in errors
-                    )
+                if t - self._met_since >= command.settle:
+                    detail = ", ".join(f"{k} {errors[k]:.3g} < {command.tolerances[k]:g}" for k in errors)
                     self._emit(t, "objective", f"met: {detail}")
                     self.hold(state, t, "met")
             else:
                 self._met_since = None
-            if self.state != HOLD and t - self.entered > self.command.timeout:
-                self._emit(t, "timeout", f"after {self.command.timeout:g} s, errors {errors}")
+            if self.state != HOLD and t - self.entered > command.timeout:
+                self._emit(t, "timeout", f"after {command.timeout:g} s, errors {errors}")
                 self.hold(state, t, "timeout")
-        spec = action_spec(self.state)
-        spec.tick(self.context, state)
+        if self.context is not None:
+            action_spec(self.state).tick(self.context, state)
         solver, _ = self._solver(self.state)
         return solver.solve(state, t).zeta[:6]
