@@ -28,9 +28,12 @@ def _figure(ctx: RunContext, trace: dict, mission) -> None:
     p = trace["position"]
     nodule = next((a.targets["nodule"] for a in mission.actions if "nodule" in a.targets), None)
     ax = axes[0, 0]
-    ax.plot(p[:, 1], p[:, 0], "k-", linewidth=0.8)
+    ax.plot(p[:, 1], p[:, 0], "k-", linewidth=0.5)
     codes = [STATE_ORDER.index(s) for s in trace["states"]]
-    sc = ax.scatter(p[:, 1], p[:, 0], c=codes, cmap="tab10", vmin=0, vmax=9, s=4)
+    for i, state in enumerate(STATE_ORDER):
+        mask = np.array(codes) == i
+        if mask.any():
+            ax.plot(p[mask, 1], p[mask, 0], ".", markersize=3, color=f"C{i}", label=SYMBOLS[state])
     if nodule is not None:
         ax.plot(nodule[1], nodule[0], "r*", markersize=12, label="nodule")
     ax.plot(p[0, 1], p[0, 0], "go", label="start")
@@ -38,7 +41,6 @@ def _figure(ctx: RunContext, trace: dict, mission) -> None:
     ax.set_ylabel("x (North) [m]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_title("Path, coloured by state")
-    ax.legend(*sc.legend_elements(), fontsize="small")
     ax.legend(fontsize="small")
     ax = axes[1, 0]
     ax.plot(trace["t"], p[:, 2], label="depth z [m]")

@@ -29,10 +29,20 @@ CURRENT_NOTE = (
 )
 
 
-def fair_gains(scale: float = 1.0) -> LayerGains:
+def fair_gains(scale: float = 1.0, *, isotropic: bool = False) -> LayerGains:
     """K_s = K_P; the adaptation rates matched so that the per-axis integral rates equal
-    ``scale`` K_I (taskqp.control.tuning.matched_adaptation_rates)."""
-    return LayerGains(K_s=K_S, rates=matched_adaptation_rates(scale * K_I), K_P=K_P, K_I=scale * K_I)
+    ``scale`` K_I (taskqp.control.tuning.matched_adaptation_rates).
+
+    The match is exact at R = I. The adaptive law integrates the force in the inertial frame
+    (F_dot = Gamma_F R s), so at heading psi its body-frame integral gain is R^T Gamma_F R: equal
+    to diag(K_I) at every heading only if K_I,x = K_I,y. ``isotropic`` gives both laws the mean
+    horizontal rate (K_I,x = K_I,y = (83 + 208) / 2), so the match holds at every heading.
+    """
+    k_i = scale * K_I
+    if isotropic:
+        k_i = k_i.copy()
+        k_i[0:2] = k_i[0:2].mean()
+    return LayerGains(K_s=K_S, rates=matched_adaptation_rates(k_i), K_P=K_P, K_I=k_i)
 
 
 def shipped_gains() -> LayerGains:

@@ -14,7 +14,9 @@ of each axis equals K_I exactly); a sweep scales both integral actions together.
 is the adaptive run's final time, used for both runs of a seed (the thesis: "the adaptive final
 time (the shortest) has been chosen"); k = e_PI / e_adaptive per seed, mean and spread over
 seeds. The comparison shipped before (the printed K_theta used as adaptation rates, 2-28x slower
-than K_I) is kept as the labelled variant ``shipped``.
+than K_I) is kept as the labelled variant ``shipped``. The match is exact at R = I; since the
+adaptive force integral lives in the inertial frame, ``fair, isotropic x-y`` gives both laws the
+same horizontal rate on x and y so that the match holds at every heading.
 """
 
 from __future__ import annotations
@@ -195,6 +197,11 @@ def run(ctx: RunContext) -> dict:
     sweep_seeds = list(range(int(o["sweep_seeds"])))
     shipped_seeds = list(range(int(o["shipped_seeds"])))
     jobs = {"fair": _specs("fair", fair_gains(), seeds, legs, max_duration, backend, trace=True)}
+    isotropic_seeds = list(range(int(o["isotropic_seeds"])))
+    if isotropic_seeds:
+        jobs["fair, isotropic x-y"] = _specs(
+            "fair, isotropic x-y", fair_gains(isotropic=True), isotropic_seeds, legs, max_duration, backend
+        )
     for scale in scales:
         if scale != 1.0:
             jobs[f"sweep x{scale:g}"] = _specs(
@@ -231,11 +238,15 @@ def run(ctx: RunContext) -> dict:
         "gains_thesis": {"K_s": K_S, "K_theta": K_THETA, "K_P": K_P, "K_I": K_I},
         "integral_rates": {
             "fair": integral_rate_table(fair_gains()),
+            "fair, isotropic x-y": integral_rate_table(fair_gains(isotropic=True)),
             "shipped": integral_rate_table(shipped_gains()),
             "mapping": (
                 "k_axis = [G_Fx, G_Fy, G_Fz, G_Mx + G_GBy, G_My + G_GBx, G_Mz] with G = K_theta^-1 "
                 "(taskqp.control.tuning.axis_integral_rates); the fair rates are "
-                "matched_adaptation_rates(K_I), so k_axis = K_I exactly"
+                "matched_adaptation_rates(K_I), so k_axis = K_I exactly at R = I; the adaptive force "
+                "integral lives in the inertial frame, so at heading psi its body-frame gain is "
+                "R^T diag(G_F) R, equal to diag(K_I) at every heading only when K_I,x = K_I,y: the "
+                "'fair, isotropic x-y' variant gives both laws K_I,x = K_I,y = 145.5"
             ),
         },
         "seeds": len(seeds),
@@ -261,6 +272,7 @@ EXPERIMENT = Experiment(
     run=run,
     options=(
         Option("seeds", int, 10, "seeds per law of the fair comparison"),
+        Option("isotropic_seeds", int, 10, "seeds per law of the isotropic x-y variant (0 = skip it)"),
         Option("sweep", str, "0.25,0.5,2", "integral-rate scales of the sweep (comma list; '' = none)"),
         Option("sweep_seeds", int, 3, "seeds per law and sweep point"),
         Option("shipped_seeds", int, 3, "seeds per law of the shipped variant (0 = skip it)"),
