@@ -84,7 +84,7 @@ class MissionControl:
         LOGGER.info(event.line())
 
     def _enter(self, command: ActionCommand, state, t: float) -> None:
-        previous = SYMBOLS[self.state]
+        previous = SYMBOLS[self.state] if self.events else "start"
         _, hierarchy = self._solver(command.action)
         self.state, self.command, self.entered, self._met_since = command.action, command, t, None
         self.context = ActionContext(hierarchy, dict(command.targets))

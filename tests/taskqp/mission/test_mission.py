@@ -48,7 +48,7 @@ def test_each_action_reached_and_hold_after_completion(robot):
     state = fly(robot, control, robot.state(position=[0.0, 0.0, 25.0]), 200.0)
     assert control.done and control.state == "hold"
     assert transitions(control) == [
-        "HOLD -> HOLD",
+        "start -> HOLD",
         "HOLD -> A_a",
         "A_a -> HOLD",
         "HOLD -> A_g",
