@@ -67,7 +67,7 @@ def waypoint_mission(legs: int, law: str):
     return mission_from_dict({"seabed_depth": SEABED_DEPTH, "law": law, "action": goals}, "robust-waypoints")
 
 
-def _specs(label, gains, seeds, legs, max_duration, backend, trace=False) -> list[RunSpec]:
+def _specs(label, gains, seeds, legs, max_duration, backend, trace=False, tail=TAIL) -> list[RunSpec]:
     yaw = float(np.arctan2(*(WAYPOINTS[1] - WAYPOINTS[0])[::-1]))
     return [
         RunSpec(
@@ -79,7 +79,7 @@ def _specs(label, gains, seeds, legs, max_duration, backend, trace=False) -> lis
             yaw,
             seed,
             max_duration,
-            TAIL,
+            tail,
             backend,
             keep_trace=trace and seed == seeds[0],
         )
@@ -193,22 +193,31 @@ def run(ctx: RunContext) -> dict:
     o = ctx.options
     seeds = list(range(int(o["seeds"])))
     legs, max_duration, backend = int(o["legs"]), float(o["max_duration"]), o["backend"]
+    tail = float(o["tail"])
     scales = [float(v) for v in str(o["sweep"]).split(",") if v.strip()]
     sweep_seeds = list(range(int(o["sweep_seeds"])))
     shipped_seeds = list(range(int(o["shipped_seeds"])))
-    jobs = {"fair": _specs("fair", fair_gains(), seeds, legs, max_duration, backend, trace=True)}
+    jobs = {"fair": _specs("fair", fair_gains(), seeds, legs, max_duration, backend, trace=True, tail=tail)}
     isotropic_seeds = list(range(int(o["isotropic_seeds"])))
     if isotropic_seeds:
         jobs["fair, isotropic x-y"] = _specs(
-            "fair, isotropic x-y", fair_gains(isotropic=True), isotropic_seeds, legs, max_duration, backend
+            "fair, isotropic x-y",
+            fair_gains(isotropic=True),
+            isotropic_seeds,
+            legs,
+            max_duration,
+            backend,
+            tail=tail,
         )
     for scale in scales:
         if scale != 1.0:
             jobs[f"sweep x{scale:g}"] = _specs(
-                f"sweep x{scale:g}", fair_gains(scale), sweep_seeds, legs, max_duration, backend
+                f"sweep x{scale:g}", fair_gains(scale), sweep_seeds, legs, max_duration, backend, tail=tail
             )
     if shipped_seeds:
-        jobs["shipped"] = _specs("shipped", shipped_gains(), shipped_seeds, legs, max_duration, backend)
+        jobs["shipped"] = _specs(
+            "shipped", shipped_gains(), shipped_seeds, legs, max_duration, backend, tail=tail
+        )
     flat = [spec for specs in jobs.values() for spec in specs]
     workers = int(o["workers"]) if int(o["workers"]) > 0 else None
     results = run_campaign(run_one, flat, workers=workers, progress=ctx.progress, label="robust-waypoints")
@@ -278,6 +287,7 @@ EXPERIMENT = Experiment(
         Option("shipped_seeds", int, 3, "seeds per law of the shipped variant (0 = skip it)"),
         Option("legs", int, 3, "how many of G2, G3, G4 to visit (1 for a smoke run)"),
         Option("max_duration", float, 500.0, "stop a run after this many seconds [s]"),
+        Option("tail", float, TAIL, "seconds in HOLD after G4, so the slower run has samples up to T_f [s]"),
         Option("workers", int, 0, "processes (0 = one per core, 1 = in-process)"),
         BACKEND_OPTION,
     ),
