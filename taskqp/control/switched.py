@@ -43,7 +43,7 @@ LAWS = ("adaptive", "pi")
 @dataclass(frozen=True)
 class LayerGains:
     """Gains of both laws: K_s (6), adaptation rates Gamma (9, = 1 / K_theta of Eq. 3.5, >= 0;
-    0 freezes a parameter), K_P (6), K_I (6) and the PI's integral clamp (6, inf = none)."""
+    0 freezes a parameter), K_P (6), K_I (6) and the PI's integral clamp (6, finite; default 1e12 = none)."""
 
     K_s: np.ndarray
     rates: np.ndarray
