@@ -51,8 +51,8 @@ TURN_DEG = 90.0
 #: translation mass [kg], damping [N s/m], stiffness [N/m]; rotation [kg m^2], [N m s/rad], [N m].
 ADMITTANCE = {
     "mass": [20.0, 20.0, 20.0, 0.5, 0.5, 0.5],
-    "damping": [600.0, 600.0, 600.0, 10.0, 10.0, 10.0],
-    "stiffness": [300.0, 300.0, 300.0, 10.0, 10.0, 10.0],
+    "damping": [300.0, 300.0, 300.0, 6.0, 6.0, 6.0],
+    "stiffness": [300.0, 300.0, 300.0, 20.0, 20.0, 20.0],
 }
 #: Wrist sensor noise (sigma force [N], torque [N m]).
 SENSOR_NOISE = (0.1, 0.01)
@@ -159,6 +159,29 @@ def _tracking(log: InteractionLog) -> dict:
     }
 
 
+def _rotating_deviation(log: InteractionLog, schedule: ValveTurningSchedule, R_IF: np.ndarray) -> dict:
+    """|x_d - x_r| per axis of the filter frame (z = the valve axis) while rotating [m, rad]: the
+    largest over the phase, and over its part after the clockwise turn (by then the deviation about
+    the valve axis left over from the compliant grasp has returned to zero: K_f stops feeding it)."""
+    mask = log.phase == PHASES.index("rotating")
+    after = mask & (log.t >= schedule.window("hold")[0])
+    position = np.abs((log.desired[:, :3] - log.requested[:, :3]) @ R_IF)
+    rotation = np.abs(
+        np.array(
+            [
+                R_IF.T @ (2.0 * quaternion_error(d, r))
+                for d, r in zip(log.desired[:, 3:], log.requested[:, 3:])
+            ]
+        )
+    )
+    return {
+        "position_m": position[mask].max(axis=0),
+        "rotation_rad": rotation[mask].max(axis=0),
+        "position_after_turn_m": position[after].max(axis=0),
+        "rotation_after_turn_rad": rotation[after].max(axis=0),
+    }
+
+
 def _rpy(quaternions: np.ndarray) -> np.ndarray:
     return np.unwrap(np.array([quaternion_to_rpy(q) for q in quaternions]), axis=0)
 
@@ -259,6 +282,9 @@ def run_case(
         "wrench": _wrench_summary(log),
         "margins": _margins(log, hierarchy),
         "tracking": _tracking(log),
+        "rotating_phase_desired_minus_requested": _rotating_deviation(log, schedule, estimate.grasp_pose()[1])
+        if admittance
+        else None,
         "duration_s": schedule.duration,
     }
     return summary, log, hierarchy

@@ -116,7 +116,11 @@ def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise cross product of (k x 3) arrays (or a 3-vector against rows); np.cross is ~10x slower here."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
 
 
 def normal_forces(
@@ -215,6 +219,19 @@ class GripperPanelContact:
         count = len(self.gripper.spheres(self.gripper.open_width)[1])
         self._panel_anchors = np.full((count, 3), np.nan)  # inertial frame
         self._handle_anchors = np.full((count, 3), np.nan)  # handle frame (rotates with the valve)
+
+    def clearance(self, position: np.ndarray, opening: float) -> float:
+        """A lower bound [m] on the gap between the gripper and the panel with its handle: the
+        distance of the gripper's bounding sphere from the plane raised by the handle height."""
+        local, radii, _ = self.gripper.spheres(opening)
+        reach = float(np.max(np.linalg.norm(local, axis=1) + radii))
+        height = 2.0 * self.panel.half_extents[2]
+        return float(self.panel.normal @ (position - self.panel.centre)) - reach - height
+
+    def release(self) -> None:
+        """Forget every stick anchor (the gripper is out of reach)."""
+        self._panel_anchors[:] = np.nan
+        self._handle_anchors[:] = np.nan
 
     def evaluate(
         self,

@@ -111,6 +111,11 @@ def dexrov_hierarchy(
     return Hierarchy([safety, station_task, ee])
 
 
+#: Gap [m] beyond which the environment step skips the contact (broad phase): more than the
+#: gripper can travel in one sample at the arm's speeds.
+FAR_GAP = 0.02
+
+
 class _DesiredPose:
     """The EE task's reference: the loop writes x_d and its twist here every sample."""
 
@@ -203,6 +208,11 @@ class ManipulationLoop:
         (EE (p, R) pairs); returns the mean contact wrench on the gripper and the last contact."""
         p0, R0 = previous
         p1, R1 = current
+        gap = min(self.contact.clearance(p0, max(opening)), self.contact.clearance(p1, max(opening)))
+        if gap > FAR_GAP:  # broad phase: out of reach, the valve is left to its friction
+            self.contact.release()
+            self.panel.valve.step(0.0, self.dt)
+            return np.concatenate((np.zeros(7), [-gap, -gap]))
         rotation = rotation_vector(R1 @ R0.T)
         twist = np.concatenate(((p1 - p0) / self.dt, rotation / self.dt))
         h = self.dt / self.substeps
