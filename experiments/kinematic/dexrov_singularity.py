@@ -24,9 +24,10 @@ import robots
 import taskqp
 from experiments.plotting import new_figure, save
 from robots.rotations import quaternion_error, rotation_to_quaternion
+from taskqp.solvers.damping.strategies import make_damping
 from taskqp.tools.registry import Experiment, Option, RunContext
 from taskqp.trajectories import Circle, PoseTrajectory
-from tasks import EndEffectorPose, ManipulabilityLimit
+from tasks import EndEffectorPose, ManipulabilityLimit, Task
 
 #: Start configuration [rad]: the wrist bent by q5 = 0.28 rad.
 Q0 = np.array([0.0, 0.4, 0.6, 0.0, 0.28, 0.0])
@@ -53,10 +54,10 @@ def _reference(robot: robots.UVMS) -> PoseTrajectory:
 def _run_variant(robot, hierarchy_name: str, damping: str, duration: float, dt: float, ctx, label: str):
     reference = _reference(robot)
     pose = EndEffectorPose(robot, reference, gain=GAIN, name="ee_pose")
-    levels = [pose]
+    levels: list[Task] = [pose]
     if hierarchy_name == "manipulability":
         levels.insert(0, ManipulabilityLimit(robot, MANIPULABILITY_MINIMUM, name="manipulability"))
-    solver = taskqp.STPIK(taskqp.Hierarchy(levels), damping=damping, max_norm=MAX_NORM)
+    solver = taskqp.STPIK(taskqp.Hierarchy(levels), damping=make_damping(damping), max_norm=MAX_NORM)
     log = taskqp.simulate(solver, robot.state(q=Q0), duration, dt=dt, progress=ctx.progress, label=label)
     position_error, orientation_error, w, s_min = (np.zeros(len(log.t)) for _ in range(4))
     for k, (t, q) in enumerate(zip(log.t, log.q)):

@@ -82,7 +82,7 @@ def misestimate(panel: Panel, seed: int) -> tuple[Panel, dict]:
 
 
 def _margins(log: InteractionLog, hierarchy) -> dict:
-    sim = log.simulation
+    sim = log.kinematics()
     joints = {}
     for task in hierarchy.tasks():
         if isinstance(task, JointLimit):
@@ -250,7 +250,7 @@ def _figures(log: InteractionLog, hierarchy, label: str, ctx: RunContext, full: 
     joints = [task for task in hierarchy.tasks() if isinstance(task, JointLimit)]
     fig, axes = new_figure(len(joints), 1, size=(8, 1.6 * len(joints) + 0.8))
     for ax, task in zip(axes[:, 0], joints):
-        ax.plot(t, log.simulation.values[task.name][:, 0], color="tab:blue")
+        ax.plot(t, log.kinematics().values[task.name][:, 0], color="tab:blue")
         for value in (task.thresholds.lower_safety, task.thresholds.upper_safety):
             ax.axhline(value, color="tab:red", linestyle="--", linewidth=1)
         ax.set_ylabel(f"q{task.joint + 1} [rad]", fontsize=8)
@@ -266,7 +266,8 @@ def run_case(
     robot = robot_model()
     panel = Panel(*PANEL)
     state = robot.state(q=Q_REST)
-    rest = tuple(a.copy() for a in robot.frame_pose(state))
+    p_rest, R_rest = robot.frame_pose(state)
+    rest = (p_rest.copy(), R_rest.copy())
     hierarchy = dexrov_hierarchy(robot, estimate, STATION)
     schedule = ValveTurningSchedule(estimate, rest, turn=np.deg2rad(TURN_DEG), time_scale=time_scale)
     filt = AdmittanceFilter(**ADMITTANCE, dt=dt, R_IF=estimate.grasp_pose()[1]) if admittance else None
@@ -349,8 +350,8 @@ def run(ctx: RunContext) -> dict:
         "misestimate": offsets,
         "admittance": ADMITTANCE,
         "valve_tolerance_deg": VALVE_TOLERANCE_DEG,
-        "known_valve_within_tolerance": bool(
-            abs(known["reached_minus_requested_deg"]) <= VALVE_TOLERANCE_DEG
+        "known_valve_within_tolerance": (
+            None if known is None else bool(abs(known["reached_minus_requested_deg"]) <= VALVE_TOLERANCE_DEG)
         ),
         "table": table,
         "runs": results,

@@ -15,7 +15,7 @@ Each sample (``dt``, 100 Hz by default):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -142,7 +142,14 @@ class InteractionLog:
     panel_penetration: np.ndarray
     handle_penetration: np.ndarray
     simulation: taskqp.SimulationLog | None = None
-    extra: dict = field(default_factory=dict)
+
+    def kinematics(self) -> taskqp.SimulationLog:
+        """The kinematic log of the run (task values, joints, activation)."""
+        if self.simulation is None:
+            raise TaskqpError(
+                "this InteractionLog has no kinematic log yet: it is filled by ManipulationLoop.run"
+            )
+        return self.simulation
 
     @classmethod
     def allocate(cls, steps: int) -> InteractionLog:
@@ -201,7 +208,10 @@ class ManipulationLoop:
         self.substeps = substeps
         self.contact = GripperPanelContact(panel)
         self.solver = taskqp.STPIK(hierarchy, damping=damping)
-        self._ee = hierarchy.task("ee_pose")
+        ee = hierarchy.task("ee_pose")
+        if not isinstance(ee, EndEffectorPose):
+            raise TaskqpError(f"the hierarchy's 'ee_pose' task must be a tasks.EndEffectorPose, got {ee!r}")
+        self._ee = ee
 
     def _advance_environment(self, previous, current, opening: tuple[float, float]) -> np.ndarray:
         """Step the valve over one sample with the gripper moving from ``previous`` to ``current``

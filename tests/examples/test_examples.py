@@ -19,3 +19,10 @@ def test_uvms_hierarchy_example_keeps_clearance(tmp_path):
     assert result["final_position_error_m"] < 1e-3
     assert result["min_clearance_ee_m"] >= 0.1 - 0.02 and result["min_altitude_m"] >= 1.0
     assert (tmp_path / "f.png").stat().st_size > 1000
+
+
+def test_admittance_contact_example_settles_at_the_series_stiffness():
+    """Pressing 2 cm into the panel settles at depth K k / (K + k), far below the unfiltered k depth."""
+    result = _load("admittance_contact").main(["--depth", "0.02", "--duration", "6"])
+    assert abs(result["force_N"] - result["expected_N"]) < 0.01 * result["expected_N"]
+    assert result["without_filter_N"] > 10 * result["force_N"]
