@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from robots.rotations import rotation_to_quaternion
 from robots.validation import as_scalar
@@ -24,13 +25,8 @@ PHASES = ("approach", "grasp", "rotating", "release")
 
 
 def rotation_exp(axis_angle: np.ndarray) -> np.ndarray:
-    """exp of so(3): the rotation matrix of the rotation vector ``axis_angle`` [rad] (Rodrigues)."""
-    angle = float(np.linalg.norm(axis_angle))
-    if angle < 1e-12:
-        return np.eye(3)
-    k = axis_angle / angle
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+    """exp of so(3): the rotation matrix of the rotation vector ``axis_angle`` [rad] (Pinocchio's exp3)."""
+    return pin.exp3(np.asarray(axis_angle, dtype=float))
 
 
 @dataclass(frozen=True)
