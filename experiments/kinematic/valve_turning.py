@@ -110,6 +110,10 @@ def _margins(log: InteractionLog, hierarchy) -> dict:
         "min_joint_margin_to_physical_rad": min(j["min_to_physical_rad"] for j in joints.values()),
         "walls": walls,
         "manipulability_min": float(np.nanmin(sim.values["manipulability"])),
+        "manipulability_enabled_fraction_per_phase": {
+            phase: float(np.mean(log.manipulability_enabled[log.phase == i]))
+            for i, phase in enumerate(PHASES)
+        },
     }
 
 

@@ -141,6 +141,7 @@ class InteractionLog:
     valve_torque: np.ndarray
     panel_penetration: np.ndarray
     handle_penetration: np.ndarray
+    manipulability_enabled: np.ndarray  # bool: the manipulability task in the hierarchy (§4.4.6)
     simulation: taskqp.SimulationLog | None = None
 
     def kinematics(self) -> taskqp.SimulationLog:
@@ -164,6 +165,7 @@ class InteractionLog:
             valve_torque=np.zeros(steps),
             panel_penetration=np.zeros(steps),
             handle_penetration=np.zeros(steps),
+            manipulability_enabled=np.zeros(steps, dtype=bool),
         )
 
 
@@ -287,6 +289,7 @@ class ManipulationLoop:
             log.valve_torque[k] = env[6]
             log.panel_penetration[k] = env[7]
             log.handle_penetration[k] = env[8]
+            log.manipulability_enabled[k] = manipulability_on
             previous["pose"], previous["opening"] = (p, R), opening
 
         log.simulation = taskqp.simulate(

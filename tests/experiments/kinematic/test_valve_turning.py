@@ -33,6 +33,8 @@ def test_valve_turning_short_run(tmp_path):
     # (2) unexpected contact: the filter keeps the peak force far below the run without it
     assert summary["runs"]["misestimated"]["wrench"]["peak_force_N"] > 5.0
     assert summary["misestimated_peak_force_ratio_without_over_with_admittance"] > 3.0
+    enabled = known["margins"]["manipulability_enabled_fraction_per_phase"]
+    assert enabled == {"approach": 1.0, "grasp": 0.0, "rotating": 0.0, "release": 1.0}  # off while turning
     for run in summary["runs"].values():
         assert run["margins"]["min_joint_margin_to_physical_rad"] > 0.0
         assert run["margins"]["walls"]["foam_wall"]["min_to_physical_m"] > 0.0
