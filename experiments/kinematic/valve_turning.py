@@ -22,7 +22,7 @@ import numpy as np
 
 import robots
 from experiments.plotting import new_figure, save
-from robots.rotations import quaternion_error, quaternion_to_rpy
+from robots.rotations import quaternion_error, quaternion_to_rotation, rotation_to_rpy
 from robots.uvms import mount_from
 from taskqp.errors import TaskqpError
 from taskqp.interaction import (
@@ -186,8 +186,12 @@ def _rotating_deviation(log: InteractionLog, schedule: ValveTurningSchedule, R_I
     }
 
 
-def _rpy(quaternions: np.ndarray) -> np.ndarray:
-    return np.unwrap(np.array([quaternion_to_rpy(q) for q in quaternions]), axis=0)
+def _rpy(quaternions: np.ndarray, R_ref: np.ndarray) -> np.ndarray:
+    """Roll-pitch-yaw of each orientation relative to ``R_ref`` (the grasp frame: the valve turn is
+    a yaw, far from the pitch = +-90° gimbal lock that inertial angles hit here)."""
+    return np.unwrap(
+        np.array([rotation_to_rpy(R_ref.T @ quaternion_to_rotation(q)) for q in quaternions]), axis=0
+    )
 
 
 def _shade_phases(ax, log: InteractionLog) -> None:
@@ -200,7 +204,9 @@ def _shade_phases(ax, log: InteractionLog) -> None:
             )
 
 
-def _figures(log: InteractionLog, hierarchy, label: str, ctx: RunContext, full: bool) -> None:
+def _figures(
+    log: InteractionLog, hierarchy, R_ref: np.ndarray, label: str, ctx: RunContext, full: bool
+) -> None:
     out, t = ctx.out_dir, log.t
     fig, axes = new_figure(3, 1, size=(8, 7))
     for i, axis in enumerate("xyz"):
@@ -231,14 +237,16 @@ def _figures(log: InteractionLog, hierarchy, label: str, ctx: RunContext, full: 
         (log.desired, log.actual, "desired_actual", "desired (blue) vs actual (red), Fig. 4.35/4.40"),
     ):
         fig, axes = new_figure(3, 2, size=(10, 7))
-        rpy_a, rpy_b = _rpy(first[:, 3:]), _rpy(second[:, 3:])
+        rpy_a, rpy_b = _rpy(first[:, 3:], R_ref), _rpy(second[:, 3:], R_ref)
         for i, axis in enumerate("xyz"):
             axes[i, 0].plot(t, first[:, i], color="tab:blue")
             axes[i, 0].plot(t, second[:, i], color="tab:red", linestyle="--")
             axes[i, 0].set_ylabel(f"{axis} [m]")
             axes[i, 1].plot(t, np.rad2deg(rpy_a[:, i]), color="tab:blue")
             axes[i, 1].plot(t, np.rad2deg(rpy_b[:, i]), color="tab:red", linestyle="--")
-            axes[i, 1].set_ylabel(f"{('roll', 'pitch', 'yaw')[i]} [deg]")
+            axes[i, 1].set_ylabel(f"{('roll', 'pitch', 'yaw')[i]} in grasp frame [deg]", fontsize=8)
+        axes[2, 0].set_xlabel("t [s]")
+        axes[2, 1].set_xlabel("t [s]")
         axes[0, 0].set_title(f"{label}: {title}")
         save(fig, out / f"{label}_{name}.png")
     fig, axes = new_figure(2, 1, size=(8, 5))
@@ -323,7 +331,7 @@ def run(ctx: RunContext) -> dict:
             ctx=ctx,
             label=label,
         )
-        _figures(log, hierarchy, label, ctx, full=admittance)
+        _figures(log, hierarchy, estimate.grasp_pose()[1], label, ctx, full=admittance)
         results[label] = summary
     known = results["known"]["valve"] if "known" in results else None
     ratio = (
