@@ -8,6 +8,20 @@ from robots.arm import Arm, LinkInertia, dh_transform
 
 _DEG = np.pi / 180.0
 
+#: Kinova Jaco2 j2s7s300 link masses [kg] and (height, radius) [m] of the cylinders whose
+#: inertia Kinova's kinova-ros description uses (kinova_inertial.xacro); link 7 holds the hand
+#: (0.727 kg) and its six finger links (0.01 kg each).
+JACO2_MASSES = (0.7477, 0.8447, 0.8447, 0.6763, 0.463, 0.463, 0.787)
+JACO2_CYLINDERS = (
+    (0.14, 0.04),
+    (0.18, 0.03),
+    (0.18, 0.03),
+    (0.15, 0.03),
+    (0.10, 0.02),
+    (0.10, 0.02),
+    (0.03, 0.04),
+)
+
 
 def jaco2_7dof_spherical() -> Arm:
     """Kinova Jaco2 7-DOF with spherical wrist, exactly the DH table of thesis Table 5.1.
@@ -19,7 +33,16 @@ def jaco2_7dof_spherical() -> Arm:
     angles, whose 180° is the stretched 'candle' pose), shifted to this table, where q = 0 is
     that pose: +-133°, +-150°, +-115°. Velocity limits: 36°/s (0.6283 rad/s, the thesis'
     ||qdot||_max of §4.2.1) for the large actuators 1-4, 48°/s for the small 5-7 (Kinova's
-    specification). Link masses approximate Kinova's actuators (≈ 4.4 kg in all).
+    specification).
+
+    Link inertias: masses from Kinova's own description (kinova-ros, ``kinova_description/urdf/
+    kinova_inertial.xacro``, meshes shoulder, arm_half_1, arm_half_2, forearm, wrist_spherical_1,
+    wrist_spherical_2, hand_3finger + 3 x 2 finger links of 0.01 kg): 0.7477, 0.8447, 0.8447,
+    0.6763, 0.463, 0.463, 0.787 kg (4.83 kg in all), and the rotational inertias of the solid
+    cylinders that file uses (heights 0.14, 0.18, 0.18, 0.15, 0.10, 0.10, 0.03 m; radii 0.04,
+    0.03, 0.03, 0.03, 0.02, 0.02, 0.04 m). Estimated here: where each centre of mass sits (the
+    middle of the link's DH segment, the URDF's link frames differ from Table 5.1's) and the
+    cylinder axis (along the segment; along z_i where the segment is empty).
     """
     rows = [
         (0.0, 90 * _DEG, 0.2755, 90 * _DEG),
@@ -40,8 +63,8 @@ def jaco2_7dof_spherical() -> Arm:
         None,
     ]
     velocity = [36 * _DEG] * 4 + [48 * _DEG] * 3
-    masses = [0.75, 0.99, 0.68, 0.46, 0.46, 0.46, 0.60]
-    return Arm.from_dh(rows, limits, velocity, links=_links(rows, masses), name="jaco2_7dof_spherical")
+    links = _cylinder_links(rows, JACO2_MASSES, JACO2_CYLINDERS)
+    return Arm.from_dh(rows, limits, velocity, links=links, name="jaco2_7dof_spherical")
 
 
 def jaco2_7dof_curved() -> Arm:
@@ -147,3 +170,58 @@ def _links(rows, masses) -> list[LinkInertia]:
         inertia = mass * np.diag([0.5 * 0.04**2 + length**2 / 12] * 2 + [0.5 * 0.04**2])
         links.append(LinkInertia(mass, 0.5 * start_i, inertia))
     return links
+
+
+def _cylinder_links(rows, masses, cylinders) -> list[LinkInertia]:
+    """Solid cylinders (height h, radius r) with their axis along the link's DH segment (along
+    z_i when the segment is empty), centre of mass at the segment's midpoint, in DH frame i."""
+    links = []
+    for (a, alpha, d, offset), mass, (height, radius) in zip(rows, masses, cylinders):
+        start_i = dh_transform(a, alpha, d, offset).inverse().translation
+        length = float(np.linalg.norm(start_i))
+        axis = start_i / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
+        transverse = mass * (3.0 * radius**2 + height**2) / 12.0
+        inertia = transverse * np.eye(3) + (0.5 * mass * radius**2 - transverse) * np.outer(axis, axis)
+        links.append(LinkInertia(mass, 0.5 * start_i, inertia))
+    return links
+
+
+def trident_arm_7dof(total_mass: float = 6.26) -> Arm:
+    """A 7-DOF arm standing in for the TRIDENT arm of thesis §3.3.2 (its ref. [68]), whose
+    kinematic and inertial tables are not published.
+
+    The vehicle of TRIDENT was Girona 500 (98 kg dry, ``robots.girona500``); §3.3.2 puts the arm
+    at 6% of the system's dry weight, so m_arm = 0.06 / 0.94 x 98 kg = 6.26 kg (the default).
+    Geometry (estimated): the anthropomorphic 7-DOF layout of the Jaco2 (Table 5.1: alternating
+    90° twists, spherical wrist), scaled to a 1.0 m reach: shoulder 0.20 m, upper arm 0.45 m,
+    forearm 0.35 m, wrist-tool 0.12 m. Masses (estimated) split as 22, 20, 18, 14, 10, 8, 8 % of
+    ``total_mass``, each link a solid cylinder of radius 5 cm (links 1-4) or 4 cm (5-7) along
+    its segment. Joint limits (estimated, typical of electric underwater arms): q2 +-120°,
+    q4 +-140°, q6 +-115°, the others +-170°; velocity 0.6 rad/s (joints 1-4), 1.0 rad/s (5-7).
+    """
+    rows = [
+        (0.0, 90 * _DEG, 0.20, 90 * _DEG),
+        (0.0, 90 * _DEG, 0.0, 0.0),
+        (0.0, 90 * _DEG, -0.45, 0.0),
+        (0.0, 90 * _DEG, 0.0, 180 * _DEG),
+        (0.0, 90 * _DEG, -0.35, 0.0),
+        (0.0, 90 * _DEG, 0.0, 0.0),
+        (0.0, 0.0, 0.12, 0.0),
+    ]
+    wide = (-170 * _DEG, 170 * _DEG)
+    limits = [
+        wide,
+        (-120 * _DEG, 120 * _DEG),
+        wide,
+        (-140 * _DEG, 140 * _DEG),
+        wide,
+        (-115 * _DEG, 115 * _DEG),
+        wide,
+    ]
+    velocity = [0.6] * 4 + [1.0] * 3
+    fractions = np.array([0.22, 0.20, 0.18, 0.14, 0.10, 0.08, 0.08])
+    masses = total_mass * fractions
+    heights = [0.20, 0.10, 0.45, 0.10, 0.35, 0.08, 0.12]
+    radii = [0.05] * 4 + [0.04] * 3
+    links = _cylinder_links(rows, masses, list(zip(heights, radii)))
+    return Arm.from_dh(rows, limits, velocity, links=links, name="trident_arm_7dof")
