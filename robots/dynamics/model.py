@@ -29,6 +29,9 @@ from robots.vehicle.hydrodynamics import coriolis_force, cross, damping_force, r
 from robots.vehicle.model import rotation
 from robots.vehicle.parameters import VehicleParameters
 
+#: Water at rest [m/s].
+NO_CURRENT = np.zeros(3)
+NO_CURRENT.setflags(write=False)
 #: First Pinocchio joint id of the arm (0 is the universe, 1 the vehicle's free flyer).
 FIRST_ARM_JOINT = 2
 
@@ -222,7 +225,7 @@ class UVMSDynamics:
 
     # ------------------------------------------------------------------ whole model
     def inverse_dynamics(
-        self, configuration: np.ndarray, zeta: np.ndarray, zeta_dot: np.ndarray, current_I=np.zeros(3)
+        self, configuration: np.ndarray, zeta: np.ndarray, zeta_dot: np.ndarray, current_I=NO_CURRENT
     ) -> np.ndarray:
         """tau = M zeta_dot + n(q, zeta) (Eq. 2.22) [N, N m, N m]."""
         return self.mass_matrix(configuration) @ zeta_dot + self.bias(configuration, zeta, current_I)
@@ -232,7 +235,7 @@ class UVMSDynamics:
         configuration: np.ndarray,
         zeta: np.ndarray,
         tau: np.ndarray,
-        current_I=np.zeros(3),
+        current_I=NO_CURRENT,
         R_IB: np.ndarray | None = None,
     ) -> np.ndarray:
         """zeta_dot = M^-1 (tau - n) (forward dynamics, Eq. 2.22) [m/s^2, rad/s^2]."""
