@@ -67,6 +67,8 @@ class StackLog:
     backend: str = "numpy"
     wall_time_s: float = 0.0
     final_x: np.ndarray | None = None
+    final_law_state: np.ndarray | None = None
+    final_joint_state: np.ndarray | None = None
 
     @classmethod
     def allocate(cls, steps: int, n: int, law_states: int) -> StackLog:
@@ -227,7 +229,8 @@ class ClosedStack:
     ) -> StackLog:
         """Simulate ``duration`` seconds from the kinematic state ``state0`` (at rest unless ``zeta0``).
 
-        Returns the :class:`StackLog`; ``log.final_x`` is the plant state at the end."""
+        Returns the :class:`StackLog`; ``log.final_x``, ``final_law_state``, ``final_joint_state`` are
+        the plant and controller states after the last sample (to chain runs)."""
         duration = as_scalar(duration, "duration", positive=True)
         steps = int(round(duration / self.dt))
         if steps < 1:
@@ -290,5 +293,5 @@ class ClosedStack:
             if progress is not None and (k % tick == 0 or k == steps - 1):
                 progress(k + 1, steps, label)
         log.wall_time_s = time.perf_counter() - started
-        log.final_x = x
+        log.final_x, log.final_law_state, log.final_joint_state = x, z_law, z_joint
         return log

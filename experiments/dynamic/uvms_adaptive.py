@@ -1,0 +1,257 @@
+"""``taskqp run uvms-adaptive``: thesis §3.3.2, the UVMS adaptive control with and without arm knowledge
+(Fig. 3.19-3.21 and the "20% lower peak vehicle orientation error with arm knowledge").
+
+The whole cascade runs closed (taskqp.control.stack): STPIK at 100 Hz generates an end-effector pose
+trajectory (trapezoidal velocity profile) with the vehicle's null roll-pitch and the manipulability as
+secondary tasks; the integrated references go to the vehicle's adaptive law (reduced regressors:
+Eq. 3.18 for the vehicle, 3.22 per link, 9 + 42 parameters with arm knowledge, 9 without) and to a
+joint PID; thrusters and torque-limited motors drive the coupled vehicle-arm model (robots.dynamics,
+2 RK4 steps per 10 ms sample). Each law first runs its own learning phase (station keeping, arm still,
+§3.3.1), then both track the same EE trajectory.
+
+Stand-ins (the thesis' vehicle of its ref. [17] and the TRIDENT arm tables are unpublished): Girona 500,
+the TRIDENT project's vehicle (``robots.girona500``), carrying ``robots.arms.trident_arm_7dof`` at 6% of
+the dry weight; an 8-thruster layout of the Fig. 2.5 kind (the BlueROV2 Heavy geometry scaled x3,
+150 N per thruster: estimated); arm links twice as dense as water (estimated), with the drag of
+``robots.dynamics.links``. Magnitudes therefore differ from Fig. 3.19-3.21; the comparison (ratio of
+the peaks) is what is reproduced.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import robots
+import taskqp
+from experiments.plotting import new_figure, save
+from robots.actuation.actuators import IdealThrusters
+from robots.actuation.joint_motors import JointMotors
+from robots.actuation.thrusters import ThrusterLayout, bluerov2_heavy_layout
+from robots.dynamics import UVMSDynamics, UVMSPlant
+from robots.rotations import quaternion_multiply, rotation_to_quaternion_unchecked
+from taskqp.control.joint_control import JointPID
+from taskqp.control.recursive import Chain, reduced_parameters
+from taskqp.control.stack import ClosedStack, StackLog
+from taskqp.control.tuning import adaptive_law
+from taskqp.control.uvms_law import RecursiveAdaptiveLaw
+from taskqp.tools.registry import Experiment, Option, RunContext
+from taskqp.trajectories import PoseTrajectory, Segment, trapezoidal
+from tasks import EndEffectorPose, ManipulabilityGradient, VehicleAttitude, VehiclePose
+
+DT = 0.01
+PLANT_SUBSTEPS = 2
+#: Arm start [rad]: elbow bent, the hand ahead of and below the vehicle.
+Q0 = np.array([0.0, 0.6, 0.0, 1.2, 0.0, 0.8, 0.0])
+#: EE move: translation [m] and rotation (axis, angle [rad]) over MOVE_S, then a hold.
+EE_TRANSLATION = np.array([0.30, 0.25, 0.20])
+EE_ROTATION = (np.array([0.0, 0.0, 1.0]), 0.5)
+LEARNING_S, MOVE_S, HOLD_S = 60.0, 20.0, 10.0
+ARM_DENSITY = 2000.0  # [kg/m^3], estimated
+THRUST_MAX = 150.0  # [N] per thruster, estimated
+MOTOR_LIMITS = np.array([80.0] * 4 + [25.0] * 3)  # [N m], estimated
+ARMATURE = np.array([0.5] * 4 + [0.1] * 3)  # reflected rotor inertia [kg m^2], estimated
+THESIS_RATIO = 0.8  # "20% lower than the peak error obtained by the other controller"
+
+
+class Scene:
+    """Vehicle, arm, coupled model, plant, chain and the true reduced parameters."""
+
+    def __init__(self) -> None:
+        from robots.dynamics.links import default_link_hydrodynamics
+
+        self.vehicle = robots.girona500()
+        arm = robots.arms.trident_arm_7dof()
+        self.robot = robots.UVMS(
+            arm, vehicle=self.vehicle, mount=robots.mount_from([0.5, 0.0, 0.35], [0, np.pi / 2, 0])
+        )
+        links = [
+            default_link_hydrodynamics(self.robot.model.inertias[j], ARM_DENSITY, self.vehicle.rho)
+            for j in range(2, self.robot.model.njoints)
+        ]
+        self.dynamics = UVMSDynamics(self.robot, self.vehicle, links, armature=ARMATURE)
+        layout = bluerov2_heavy_layout()
+        thrusters = IdealThrusters(ThrusterLayout(3.0 * layout.positions, layout.directions), THRUST_MAX)
+        self.plant = UVMSPlant(self.dynamics, thrusters, JointMotors(MOTOR_LIMITS))
+        self.chain = Chain.from_uvms(self.robot)
+        self.theta_true = reduced_parameters(
+            self.robot, self.vehicle, [l.volume for l in links], [l.cob for l in links]
+        )
+        self.state0 = self.robot.state(q=Q0)
+
+    def law(self, arm_knowledge: bool) -> RecursiveAdaptiveLaw:
+        """Gains of taskqp.control.tuning.adaptive_law (bandwidth 1 rad/s); with arm knowledge the
+        link parameters start from the arm's model (theta_i of Eq. 3.22), the vehicle's from zero."""
+        base = adaptive_law(self.vehicle, bandwidth=1.0)
+        theta0 = np.r_[np.zeros(9), self.theta_true[9:]] if arm_knowledge else np.zeros(9)
+        return RecursiveAdaptiveLaw(
+            self.chain, K_s=base.K_s, K_theta=base.K_theta, arm_knowledge=arm_knowledge, theta0=theta0
+        )
+
+    def joint_pid(self) -> JointPID:
+        inertia = np.diag(self.dynamics.mass_matrix(self.state0.configuration))[6:]
+        return JointPID.tuned(inertia, bandwidth=10.0, integral_time=1.0)
+
+    def stack(self, hierarchy, law, backend: str = "compiled") -> ClosedStack:
+        return ClosedStack(
+            taskqp.STPIK(hierarchy),
+            self.plant,
+            law,
+            self.joint_pid(),
+            dt=DT,
+            plant_substeps=PLANT_SUBSTEPS,
+            backend=backend,
+        )
+
+    def ee_trajectory(self, duration: float) -> PoseTrajectory:
+        p0, R0 = self.robot.frame_pose(self.state0)
+        Q0_ee = rotation_to_quaternion_unchecked(R0)
+        axis, angle = EE_ROTATION
+
+        def orientation(t: float):
+            s, rate = trapezoidal(t, duration)
+            half = 0.5 * angle * s
+            return quaternion_multiply(np.r_[np.cos(half), np.sin(half) * axis], Q0_ee), rate * angle * axis
+
+        return PoseTrajectory(Segment(p0, p0 + EE_TRANSLATION, duration), orientation)
+
+    def hierarchy(self, duration: float) -> taskqp.Hierarchy:
+        return taskqp.Hierarchy(
+            [
+                [EndEffectorPose(self.robot, self.ee_trajectory(duration), gain=1.0)],
+                [VehicleAttitude(self.robot, gain=1.0)],
+                [ManipulabilityGradient(self.robot, gain=0.5)],
+            ]
+        )
+
+    def station_keeping(self) -> taskqp.Hierarchy:
+        p, R = self.robot.frame_pose(self.state0, "vehicle")
+        return taskqp.Hierarchy([[VehiclePose(self.robot, (p, rotation_to_quaternion_unchecked(R)))]])
+
+
+def ee_errors(log: StackLog, trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """||p_d - p_ee|| [m] and ||eps~|| of the EE quaternion error, per sample."""
+    from taskqp.control.laws import body_quaternion_error
+
+    position, orientation = np.empty(log.t.size), np.empty(log.t.size)
+    for k, t in enumerate(log.t):
+        desired, _ = trajectory(t)
+        position[k] = np.linalg.norm(desired[:3] - log.ee_position[k])
+        orientation[k] = np.linalg.norm(body_quaternion_error(log.ee_quaternion[k], desired[3:]))
+    return position, orientation
+
+
+def run(ctx: RunContext) -> dict:
+    scale, backend = ctx.options["time_scale"], ctx.options["backend"]
+    scene = Scene()
+    move = MOVE_S * scale
+    runs, summary_runs = {}, {}
+    labels = {"with arm knowledge": True, "without arm knowledge": False}
+    total = 2 * len(labels)
+    done = 0
+    trajectory = scene.ee_trajectory(move)
+    for label, knowledge in labels.items():
+        law = scene.law(knowledge)
+        learning = scene.stack(scene.station_keeping(), law, backend).run(scene.state0, LEARNING_S * scale)
+        done += 1
+        ctx.progress(done, total, "uvms-adaptive")
+        theta = learning.final_law_state
+        stack = scene.stack(scene.hierarchy(move), law, backend)
+        log = stack.run(
+            scene.state0, move + HOLD_S * scale, law_state=theta, joint_state=learning.final_joint_state
+        )
+        runs[label] = log
+        done += 1
+        ctx.progress(done, total, "uvms-adaptive")
+        p_err, o_err = ee_errors(log, trajectory)
+        v_pos = np.linalg.norm(log.vehicle_error[:, :3], axis=1)
+        v_ori = np.linalg.norm(log.vehicle_error[:, 3:], axis=1)
+        summary_runs[label] = {
+            "law": repr(law),
+            "parameters": law.size,
+            "vehicle_orientation_error_peak": float(v_ori.max()),
+            "vehicle_orientation_error_rms": float(np.sqrt(np.mean(v_ori**2))),
+            "vehicle_position_error_peak_m": float(v_pos.max()),
+            "ee_position_error_peak_m": float(p_err.max()),
+            "ee_orientation_error_peak": float(o_err.max()),
+            "control_moment_peak_Nm": float(np.linalg.norm(log.tau_c[:, 3:], axis=1).max()),
+            "control_force_peak_N": float(np.linalg.norm(log.tau_c[:, :3], axis=1).max()),
+            "thruster_saturated_samples": int(np.count_nonzero(log.thrusters_saturated)),
+            "motor_saturated_samples": int(np.count_nonzero(log.motors_saturated)),
+            "learned_vehicle_parameters": dict(zip(law.parameter_names[:9], theta[:9].round(4).tolist())),
+            "real_time_factor": log.real_time_factor,
+            "backend": log.backend,
+        }
+        runs[label].ee_errors = (p_err, o_err)
+    _figures(ctx, runs)
+    with_arm = summary_runs["with arm knowledge"]["vehicle_orientation_error_peak"]
+    without = summary_runs["without arm knowledge"]["vehicle_orientation_error_peak"]
+    ratio = with_arm / without
+    arm_mass = sum(inertia.mass for inertia in scene.robot.model.inertias[2:])
+    share = 100 * arm_mass / (scene.vehicle.mass + arm_mass)
+    return {
+        "scene": (
+            f"{scene.vehicle!r} + {scene.robot.arm.name} ({arm_mass:.2f} kg, {share:.1f}% of the dry weight), "
+            "8 thrusters, torque-limited joint motors, joint PID"
+        ),
+        "durations_s": {"learning": LEARNING_S * scale, "move": move, "hold": HOLD_S * scale},
+        "table": {
+            "peak vehicle orientation error, with arm knowledge": with_arm,
+            "peak vehicle orientation error, without arm knowledge": without,
+            "ratio with / without": ratio,
+            "reduction": f"{100 * (1 - ratio):.1f}% lower with arm knowledge",
+            "thesis": "20% lower with arm knowledge (ratio 0.8), §3.3.2",
+        },
+        "runs": summary_runs,
+        "estimated": [
+            "vehicle: Girona 500 stands in for the thesis' ref. [17] vehicle (robots.girona500 docstring)",
+            "arm: TRIDENT 7-DOF stand-in geometry, mass split, limits (robots.arms.trident_arm_7dof)",
+            f"arm density {ARM_DENSITY:g} kg/m^3 (buoyancy), link drag from robots.dynamics.links",
+            f"thruster layout (BlueROV2 Heavy geometry x3) and {THRUST_MAX:g} N per thruster",
+            f"motor torque limits {MOTOR_LIMITS.tolist()} N m and armature {ARMATURE.tolist()} kg m^2",
+        ],
+    }
+
+
+def _figures(ctx: RunContext, runs: dict[str, StackLog]) -> None:
+    fig, axes = new_figure(2, 1, size=(8, 6))
+    for label, log in runs.items():
+        axes[0, 0].plot(log.t, np.linalg.norm(log.tau_c[:, :3], axis=1), label=label)
+        axes[1, 0].plot(log.t, np.linalg.norm(log.tau_c[:, 3:], axis=1), label=label)
+    axes[0, 0].set_ylabel("||control force|| [N]")
+    axes[1, 0].set_ylabel("||control moment|| [N m]")
+    axes[1, 0].set_xlabel("t [s]")
+    axes[0, 0].set_title("Fig. 3.19: control forces and moments")
+    axes[0, 0].legend()
+    save(fig, ctx.out_dir / "fig3_19_control.png")
+    fig, axes = new_figure(2, 1, size=(8, 6))
+    for label, log in runs.items():
+        axes[0, 0].plot(log.t, np.linalg.norm(log.vehicle_error[:, :3], axis=1), label=label)
+        axes[1, 0].plot(log.t, np.linalg.norm(log.vehicle_error[:, 3:], axis=1), label=label)
+    axes[0, 0].set_ylabel("vehicle position error [m]")
+    axes[1, 0].set_ylabel("vehicle orientation error ||eps~||")
+    axes[1, 0].set_xlabel("t [s]")
+    axes[0, 0].set_title("Fig. 3.20: vehicle error norms")
+    axes[0, 0].legend()
+    save(fig, ctx.out_dir / "fig3_20_vehicle_errors.png")
+    fig, axes = new_figure(2, 1, size=(8, 6))
+    for label, log in runs.items():
+        p_err, o_err = log.ee_errors
+        axes[0, 0].plot(log.t, p_err, label=label)
+        axes[1, 0].plot(log.t, o_err, label=label)
+    axes[0, 0].set_ylabel("EE position error [m]")
+    axes[1, 0].set_ylabel("EE orientation error ||eps~||")
+    axes[1, 0].set_xlabel("t [s]")
+    axes[0, 0].set_title("Fig. 3.21: end-effector error norms")
+    axes[0, 0].legend()
+    save(fig, ctx.out_dir / "fig3_21_ee_errors.png")
+
+
+EXPERIMENT = Experiment(
+    name="uvms-adaptive",
+    description="§3.3.2: STPIK -> UVMS adaptive law (3.44, with/without arm knowledge) + joint PID -> coupled plant",
+    run=run,
+    options=(
+        Option("time_scale", float, 1.0, "multiplies every phase duration (e.g. 0.05 for a smoke run)"),
+        Option("backend", str, "compiled", "dynamic layer: compiled (C, cached) | vm | numpy"),
+    ),
+)
