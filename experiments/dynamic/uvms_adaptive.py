@@ -7,7 +7,8 @@ secondary tasks; the integrated references go to the vehicle's adaptive law (red
 Eq. 3.18 for the vehicle, 3.22 per link, 9 + 42 parameters with arm knowledge, 9 without) and to a
 joint PID; thrusters and torque-limited motors drive the coupled vehicle-arm model (robots.dynamics,
 2 RK4 steps per 10 ms sample). Each law first runs its own learning phase (station keeping, arm still,
-§3.3.1), then both track the same EE trajectory.
+§3.3.1; every parameter from zero), then all track the same EE trajectory. A third run starts the
+links' parameters at the arm model's values ("links from the model"): the ideal case of the law.
 
 Stand-ins (the thesis' vehicle of its ref. [17] and the TRIDENT arm tables are unpublished): Girona 500,
 the TRIDENT project's vehicle (``robots.girona500``), carrying ``robots.arms.trident_arm_7dof`` at 6% of
@@ -78,11 +79,13 @@ class Scene:
         )
         self.state0 = self.robot.state(q=Q0)
 
-    def law(self, arm_knowledge: bool) -> RecursiveAdaptiveLaw:
-        """Gains of taskqp.control.tuning.adaptive_law (bandwidth 1 rad/s); with arm knowledge the
-        link parameters start from the arm's model (theta_i of Eq. 3.22), the vehicle's from zero."""
+    def law(self, arm_knowledge: bool, arm_model: bool = False) -> RecursiveAdaptiveLaw:
+        """Gains of taskqp.control.tuning.adaptive_law (bandwidth 1 rad/s); parameters start at zero,
+        except, with ``arm_model``, the links' at the arm's model values (theta_i of Eq. 3.22)."""
         base = adaptive_law(self.vehicle, bandwidth=1.0)
-        theta0 = np.r_[np.zeros(9), self.theta_true[9:]] if arm_knowledge else np.zeros(9)
+        theta0 = np.zeros(9 + (6 * self.chain.n_joints if arm_knowledge else 0))
+        if arm_knowledge and arm_model:
+            theta0[9:] = self.theta_true[9:]
         return RecursiveAdaptiveLaw(
             self.chain, K_s=base.K_s, K_theta=base.K_theta, arm_knowledge=arm_knowledge, theta0=theta0
         )
@@ -145,12 +148,16 @@ def run(ctx: RunContext) -> dict:
     scene = Scene()
     move = MOVE_S * scale
     runs, summary_runs = {}, {}
-    labels = {"with arm knowledge": True, "without arm knowledge": False}
+    labels = {
+        "with arm knowledge": (True, False),
+        "with arm knowledge, links from the model": (True, True),
+        "without arm knowledge": (False, False),
+    }
     total = 2 * len(labels)
     done = 0
     trajectory = scene.ee_trajectory(move)
-    for label, knowledge in labels.items():
-        law = scene.law(knowledge)
+    for label, (knowledge, arm_model) in labels.items():
+        law = scene.law(knowledge, arm_model)
         learning = scene.stack(scene.station_keeping(), law, backend).run(scene.state0, LEARNING_S * scale)
         done += 1
         ctx.progress(done, total, "uvms-adaptive")
@@ -183,8 +190,9 @@ def run(ctx: RunContext) -> dict:
         }
         runs[label].ee_errors = (p_err, o_err)
     _figures(ctx, runs)
-    with_arm = summary_runs["with arm knowledge"]["vehicle_orientation_error_peak"]
-    without = summary_runs["without arm knowledge"]["vehicle_orientation_error_peak"]
+    peak = {label: run["vehicle_orientation_error_peak"] for label, run in summary_runs.items()}
+    with_arm, without = peak["with arm knowledge"], peak["without arm knowledge"]
+    modelled = peak["with arm knowledge, links from the model"]
     ratio = with_arm / without
     arm_mass = sum(inertia.mass for inertia in scene.robot.model.inertias[2:])
     share = 100 * arm_mass / (scene.vehicle.mass + arm_mass)
@@ -199,6 +207,8 @@ def run(ctx: RunContext) -> dict:
             "peak vehicle orientation error, without arm knowledge": without,
             "ratio with / without": ratio,
             "reduction": f"{100 * (1 - ratio):.1f}% lower with arm knowledge",
+            "peak vehicle orientation error, with arm knowledge, links from the model": modelled,
+            "ratio (links from the model) / without": modelled / without,
             "thesis": "20% lower with arm knowledge (ratio 0.8), §3.3.2",
         },
         "runs": summary_runs,

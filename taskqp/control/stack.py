@@ -32,6 +32,7 @@ from robots.vehicle.model import rotation
 from taskqp.control import symbolic as sx
 from taskqp.control.codegen import AUTO, CompiledFunction, compile_function
 from taskqp.control.laws import REFERENCE_SIZE
+from taskqp.control.uvms_symbolic import SymbolicUVMSPlant
 from taskqp.errors import TaskqpError
 
 BACKENDS = ("numpy", "compiled", "vm")
@@ -53,6 +54,7 @@ class StackLog:
     qdot_d: np.ndarray
     tau_c: np.ndarray
     tau_v: np.ndarray
+    thruster_input: np.ndarray
     tau_q_c: np.ndarray
     tau_q: np.ndarray
     thrusters_saturated: np.ndarray
@@ -71,12 +73,13 @@ class StackLog:
     final_joint_state: np.ndarray | None = None
 
     @classmethod
-    def allocate(cls, steps: int, n: int, law_states: int) -> StackLog:
+    def allocate(cls, steps: int, n: int, law_states: int, thrusters: int) -> StackLog:
         z = np.zeros
         return cls(
             t=z(steps), position=z((steps, 3)), quaternion=z((steps, 4)), nu=z((steps, 6)), q=z((steps, n)),
             qdot=z((steps, n)), zeta_d=z((steps, 6 + n)), vehicle_reference=z((steps, REFERENCE_SIZE)),
             q_d=z((steps, n)), qdot_d=z((steps, n)), tau_c=z((steps, 6)), tau_v=z((steps, 6)),
+            thruster_input=z((steps, thrusters)),
             tau_q_c=z((steps, n)), tau_q=z((steps, n)), thrusters_saturated=z(steps), motors_saturated=z(steps),
             vehicle_error=z((steps, 6)), s=z((steps, 6)), law_state=z((steps, law_states)),
             ee_position=z((steps, 3)), ee_quaternion=z((steps, 4)), solve_time=z(steps),
@@ -148,9 +151,8 @@ class ClosedStack:
         self.robot.frame_id(ee_frame)
         self.n = plant.n_joints
         self._uses_joints = bool(getattr(vehicle_law, "uses_joints", False))
-        self._dynamic_step = (
-            self._numpy_controllers if backend == "numpy" else self._compiled_controllers(backend)
-        )
+        self.compiled_backend = "numpy"
+        self._sample = self._numpy_sample if backend == "numpy" else self._compiled_sample(backend)
 
     def __repr__(self) -> str:
         return (
@@ -201,19 +203,58 @@ class ClosedStack:
             [u_thr, tau_q, sat_thr, sat_mot, out.tau, tau_q_c, out.error, out.s, out.state, z_joint_next],
         )
 
-    def _compiled_controllers(self, backend: str) -> Callable:
+    def symbolic_sample(self) -> ca.Function:
+        """One whole sample — dynamic layer, allocation and the plant's RK4 steps — as one CasADi
+        function ``(x, reference, q_d, qdot_d, z_law, z_joint, current) -> (x_next, tau_v, u_thr, tau_q,
+        sat_thr, sat_mot, tau_c, tau_q_c, e, s, z_law_next, z_joint_next)``; the plant is
+        :class:`~taskqp.control.uvms_symbolic.SymbolicUVMSPlant`, its derivative generated once."""
+        controllers = self.symbolic_controllers()
+        symbolic = SymbolicUVMSPlant(self.plant)
+        derivative, wrench = symbolic.derivative_function(), symbolic.wrench_function()
+        n = self.n
+        x = ca.MX.sym("x", self.plant.n_states)
+        ref = ca.MX.sym("reference", REFERENCE_SIZE)
+        q_d, qdot_d = ca.MX.sym("q_d", n), ca.MX.sym("qdot_d", n)
+        z_law, z_joint = ca.MX.sym("z_law", self.law.n_states), ca.MX.sym("z_joint", self.joints.n_states)
+        current = ca.MX.sym("current", 3)
+        outs = controllers(x[: 13 + 2 * n], ref, q_d, qdot_d, z_law, z_joint)
+        u = ca.vertcat(outs[0], outs[1])
+        x_next = symbolic.step_mx(derivative, x, u, current, self.dt, self.plant_substeps)
+        return ca.Function(
+            "taskqp_uvms_sample",
+            [x, ref, q_d, qdot_d, z_law, z_joint, current],
+            [x_next, wrench(x, u, current), *outs],
+        )
+
+    def _numpy_sample(self, x, ref, q_d, qdot_d, z_law, z_joint):
+        u_thr, tau_q, n_thr, n_mot, tau_c, tau_q_c, e, s, z1, z2 = self._numpy_controllers(
+            x, ref, q_d, qdot_d, z_law, z_joint
+        )
+        u = np.concatenate((u_thr, tau_q))
+        tau_v = self.plant.generalized_force(x, u, self.current_I)[:6]
+        h = self.dt / self.plant_substeps
+        x_next = x
+        for _ in range(self.plant_substeps):
+            x_next = self.plant.step(x_next, u, self.current_I, h)
+        return x_next, tau_v, u_thr, tau_q, n_thr, n_mot, tau_c, tau_q_c, e, s, z1, z2
+
+    def _compiled_sample(self, backend: str) -> Callable:
         function: CompiledFunction = compile_function(
-            self.symbolic_controllers(), compiler=AUTO if backend == "compiled" else None
+            self.symbolic_sample(), compiler=AUTO if backend == "compiled" else None
         )
         self.compiled_backend = function.backend
-        rigid = 13 + 2 * self.n
+        current = self.current_I
 
-        def step(x, ref, q_d, qdot_d, z_law, z_joint):
-            outs = function(x[:rigid], ref, q_d, qdot_d, z_law, z_joint)
-            u_thr, tau_q, n_thr, n_mot, tau, tau_q_c, e, s, z1, z2 = (np.asarray(o).ravel() for o in outs)
-            return u_thr, tau_q, float(n_thr[0]), float(n_mot[0]), tau, tau_q_c, e, s, z1, z2
+        def sample(x, ref, q_d, qdot_d, z_law, z_joint):
+            outs = [np.asarray(o).ravel() for o in function(x, ref, q_d, qdot_d, z_law, z_joint, current)]
+            if not np.all(np.isfinite(outs[0])):
+                raise TaskqpError(
+                    "the compiled UVMS sample gave a non-finite state: check gains, dt and limits"
+                )
+            outs[4], outs[5] = float(outs[4][0]), float(outs[5][0])
+            return tuple(outs)
 
-        return step
+        return sample
 
     # ----------------------------------------------------------------- the run
     def run(
@@ -243,11 +284,10 @@ class ClosedStack:
             else as_vector(law_state, self.law.n_states, "law_state")
         )
         z_joint = self.joints.initial_state() if joint_state is None else joint_state
-        log = StackLog.allocate(steps, n, self.law.n_states)
-        log.backend = self.backend if self.backend == "numpy" else self.compiled_backend
+        log = StackLog.allocate(steps, n, self.law.n_states, plant.thrusters.n_inputs)
+        log.backend = self.compiled_backend
         p_d, quaternion_d, q_d = state0.position.copy(), state0.quaternion.copy(), state0.q.copy()
         reference = np.zeros(REFERENCE_SIZE)
-        h = dt / self.plant_substeps
         tick = max(steps // 100, 1)
         started = time.perf_counter()
         for k in range(steps):
@@ -259,10 +299,9 @@ class ClosedStack:
             v_d, w_d = R @ zeta_d[0:3], R @ zeta_d[3:6]
             qdot_d = zeta_d[6:]
             reference[0:3], reference[3:7], reference[7:10], reference[10:13] = p_d, quaternion_d, v_d, w_d
-            u_thr, tau_q, n_thr, n_mot, tau_c, tau_q_c, e, s, z_law_next, z_joint_next = self._dynamic_step(
-                x, reference, q_d, qdot_d, z_law, z_joint
+            x_next, tau_v, u_thr, tau_q, n_thr, n_mot, tau_c, tau_q_c, e, s, z_law_next, z_joint_next = (
+                self._sample(x, reference, q_d, qdot_d, z_law, z_joint)
             )
-            u = np.concatenate((u_thr, tau_q))
             log.t[k] = t
             log.position[k], log.quaternion[k], log.nu[k] = x[0:3], state.quaternion, x[7:13]
             log.q[k], log.qdot[k] = x[plant.q_slice], x[plant.qdot_slice]
@@ -272,7 +311,7 @@ class ClosedStack:
                 q_d,
                 qdot_d,
             )
-            log.tau_c[k], log.tau_v[k] = tau_c, plant.generalized_force(x, u, self.current_I)[:6]
+            log.tau_c[k], log.tau_v[k], log.thruster_input[k] = tau_c, tau_v, u_thr
             log.tau_q_c[k], log.tau_q[k] = tau_q_c, tau_q
             log.thrusters_saturated[k], log.motors_saturated[k] = n_thr, n_mot
             log.vehicle_error[k], log.s[k], log.law_state[k] = e, s, z_law
@@ -284,8 +323,7 @@ class ClosedStack:
                 if name not in log.task_errors:
                     log.task_errors[name] = np.full(steps, np.nan)
                 log.task_errors[name][k] = error
-            for _ in range(self.plant_substeps):
-                x = plant.step(x, u, self.current_I, h)
+            x = x_next
             z_law, z_joint = z_law_next, z_joint_next
             p_d = p_d + dt * v_d
             quaternion_d = _integrate_quaternion(quaternion_d, w_d, dt)
