@@ -185,7 +185,8 @@ def run(ctx: RunContext) -> dict:
             "thruster_saturated_samples": int(np.count_nonzero(log.thrusters_saturated)),
             "motor_saturated_samples": int(np.count_nonzero(log.motors_saturated)),
             "learned_vehicle_parameters": dict(zip(law.parameter_names[:9], theta[:9].round(4).tolist())),
-            "real_time_factor": log.real_time_factor,
+            "real_time_factor_cpu": log.cpu_real_time_factor,
+            "real_time_factor_wall": log.real_time_factor,
             "backend": log.backend,
         }
         runs[label].ee_errors = (p_err, o_err)

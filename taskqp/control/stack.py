@@ -68,6 +68,7 @@ class StackLog:
     task_errors: dict[str, np.ndarray] = field(default_factory=dict)
     backend: str = "numpy"
     wall_time_s: float = 0.0
+    cpu_time_s: float = 0.0
     final_x: np.ndarray | None = None
     final_law_state: np.ndarray | None = None
     final_joint_state: np.ndarray | None = None
@@ -289,7 +290,7 @@ class ClosedStack:
         p_d, quaternion_d, q_d = state0.position.copy(), state0.quaternion.copy(), state0.q.copy()
         reference = np.zeros(REFERENCE_SIZE)
         tick = max(steps // 100, 1)
-        started = time.perf_counter()
+        started, cpu_started = time.perf_counter(), time.process_time()
         for k in range(steps):
             t = k * dt
             state = plant.robot_state(x)
@@ -331,5 +332,6 @@ class ClosedStack:
             if progress is not None and (k % tick == 0 or k == steps - 1):
                 progress(k + 1, steps, label)
         log.wall_time_s = time.perf_counter() - started
+        log.cpu_time_s = time.process_time() - cpu_started
         log.final_x, log.final_law_state, log.final_joint_state = x, z_law, z_joint
         return log
