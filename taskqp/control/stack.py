@@ -89,9 +89,17 @@ class StackLog:
     @property
     def real_time_factor(self) -> float:
         """Simulated seconds per wall-clock second of the run."""
-        return (
-            float(self.t[-1] + (self.t[1] - self.t[0])) / self.wall_time_s if self.wall_time_s > 0 else np.inf
-        )
+        return self.simulated_s / self.wall_time_s if self.wall_time_s > 0 else np.inf
+
+    @property
+    def cpu_real_time_factor(self) -> float:
+        """Simulated seconds per second of this process' CPU time (one core; robust to a shared machine)."""
+        return self.simulated_s / self.cpu_time_s if self.cpu_time_s > 0 else np.inf
+
+    @property
+    def simulated_s(self) -> float:
+        """Simulated duration [s]."""
+        return float(self.t.size) * float(self.t[1] - self.t[0]) if self.t.size > 1 else 0.0
 
 
 def _integrate_quaternion(quaternion: np.ndarray, omega_I: np.ndarray, dt: float) -> np.ndarray:
