@@ -60,7 +60,7 @@ def test_symbolic_plant_derivative_matches_pinocchio(switches, thrusters):
 
 def test_symbolic_rk4_step_matches_the_numpy_plant_step():
     """Two RK4 substeps through the derivative function give the numpy plant's state."""
-    robot, plant = _plant(HydrodynamicSwitches(), DirectWrench())
+    _, plant = _plant(HydrodynamicSwitches(), DirectWrench())
     symbolic = SymbolicUVMSPlant(plant)
     f = symbolic.derivative_function()
     x_sym, u_sym, c_sym = ca.MX.sym("x", plant.n_states), ca.MX.sym("u", plant.n_inputs), ca.MX.sym("c", 3)
