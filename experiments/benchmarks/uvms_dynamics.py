@@ -73,11 +73,13 @@ def run(repeat: int) -> list[dict]:
     u = np.r_[np.full(plant.thrusters.n_inputs, 5.0), np.full(7, 2.0)]
     current = np.zeros(3)
     symbolic = SymbolicUVMSPlant(plant)
-    xs, us, cs = ca.MX.sym("x", plant.n_states), ca.MX.sym("u", plant.n_inputs), ca.MX.sym("c", 3)
+    xs, u_sym, cs = ca.MX.sym("x", plant.n_states), ca.MX.sym("u", plant.n_inputs), ca.MX.sym("c", 3)
     f = symbolic.derivative_function()
     plant_c = compile_function(
         ca.Function(
-            "taskqp_uvms_plant_step", [xs, us, cs], [symbolic.step_mx(f, xs, us, cs, DT / PLANT_SUBSTEPS)]
+            "taskqp_uvms_plant_step",
+            [xs, u_sym, cs],
+            [symbolic.step_mx(f, xs, u_sym, cs, DT / PLANT_SUBSTEPS)],
         )
     )
     reference = np.r_[x[0:3], x[3:7], np.zeros(6)]

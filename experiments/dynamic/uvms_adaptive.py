@@ -147,7 +147,9 @@ def run(ctx: RunContext) -> dict:
     scale, backend = ctx.options["time_scale"], ctx.options["backend"]
     scene = Scene()
     move = MOVE_S * scale
-    runs, summary_runs = {}, {}
+    runs: dict[str, StackLog] = {}
+    errors: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    summary_runs: dict[str, dict] = {}
     labels = {
         "with arm knowledge": (True, False),
         "with arm knowledge, links from the model": (True, True),
@@ -161,7 +163,7 @@ def run(ctx: RunContext) -> dict:
         learning = scene.stack(scene.station_keeping(), law, backend).run(scene.state0, LEARNING_S * scale)
         done += 1
         ctx.progress(done, total, "uvms-adaptive")
-        theta = learning.final_law_state
+        theta = np.asarray(learning.final_law_state)
         stack = scene.stack(scene.hierarchy(move), law, backend)
         log = stack.run(
             scene.state0, move + HOLD_S * scale, law_state=theta, joint_state=learning.final_joint_state
@@ -189,9 +191,9 @@ def run(ctx: RunContext) -> dict:
             "real_time_factor_wall": log.real_time_factor,
             "backend": log.backend,
         }
-        runs[label].ee_errors = (p_err, o_err)
-    _figures(ctx, runs)
-    peak = {label: run["vehicle_orientation_error_peak"] for label, run in summary_runs.items()}
+        errors[label] = (p_err, o_err)
+    _figures(ctx, runs, errors)
+    peak = {label: float(run["vehicle_orientation_error_peak"]) for label, run in summary_runs.items()}
     with_arm, without = peak["with arm knowledge"], peak["without arm knowledge"]
     modelled = peak["with arm knowledge, links from the model"]
     ratio = with_arm / without
@@ -223,7 +225,9 @@ def run(ctx: RunContext) -> dict:
     }
 
 
-def _figures(ctx: RunContext, runs: dict[str, StackLog]) -> None:
+def _figures(
+    ctx: RunContext, runs: dict[str, StackLog], errors: dict[str, tuple[np.ndarray, np.ndarray]]
+) -> None:
     fig, axes = new_figure(2, 1, size=(8, 6))
     for label, log in runs.items():
         axes[0, 0].plot(log.t, np.linalg.norm(log.tau_c[:, :3], axis=1), label=label)
@@ -246,7 +250,7 @@ def _figures(ctx: RunContext, runs: dict[str, StackLog]) -> None:
     save(fig, ctx.out_dir / "fig3_20_vehicle_errors.png")
     fig, axes = new_figure(2, 1, size=(8, 6))
     for label, log in runs.items():
-        p_err, o_err = log.ee_errors
+        p_err, o_err = errors[label]
         axes[0, 0].plot(log.t, p_err, label=label)
         axes[1, 0].plot(log.t, o_err, label=label)
     axes[0, 0].set_ylabel("EE position error [m]")

@@ -86,8 +86,8 @@ class ComputedTorque:
         self.K_P = _joint_gains(K_P, self.n, "K_P")
         self.K_D = _joint_gains(K_D, self.n, "K_D")
         self.n_states = self.n  # remembers qdot_d for the reference acceleration
-        self._configuration = None
-        self._zeta = None
+        self._configuration: np.ndarray | None = None
+        self._zeta: np.ndarray | None = None
 
     def initial_state(self, qdot_d=None) -> np.ndarray:
         return np.zeros(self.n) if qdot_d is None else as_vector(qdot_d, self.n, "qdot_d")
@@ -97,7 +97,7 @@ class ComputedTorque:
         self._configuration, self._zeta = configuration, zeta
 
     def step(self, q, qdot, q_d, qdot_d, z, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        if self._configuration is None:
+        if self._configuration is None or self._zeta is None:
             raise TaskqpError("ComputedTorque needs measure(configuration, zeta) before step")
         arm = slice(6, 6 + self.n)
         M = self.dynamics.mass_matrix(self._configuration)[arm, arm]
