@@ -5,7 +5,7 @@ stand-in, 8 thrusters, joint motors; taskqp.control.stack):
 
 - the plant alone: one RK4 step of the Pinocchio model (numpy) and of its CasADi twin (compiled C);
 - one 10 ms sample of the dynamic layer + plant (UVMS adaptive law 3.44 + joint PID + allocation +
-  2 RK4 steps of 5 ms): numpy, compiled C, CasADi VM, with the ratio to numpy;
+  one RK4 step of 10 ms): numpy, compiled C, CasADi VM, with the ratio to numpy;
 - one STPIK solve of the experiment's hierarchy, and the closed stack's real-time factor with STPIK
   at 100 Hz (simulated s per CPU s of the process, i.e. one core, and per wall s; target >= 20x),
   with and without the manipulability task (its rows: CPU us per 10 ms sample);
@@ -99,13 +99,13 @@ def run(repeat: int) -> list[dict]:
     us = {name: summarize(values)["median_us"] for name, values in timings.items()}
     rows = [
         _row(
-            "plant alone, 1 RK4 step (5 ms)",
+            "plant alone, 1 RK4 step (10 ms)",
             "numpy (Pinocchio CRBA + RNEA)",
             us["plant numpy"],
             us["plant numpy"],
         ),
         _row(
-            "plant alone, 1 RK4 step (5 ms)",
+            "plant alone, 1 RK4 step (10 ms)",
             f"compiled C ({plant_c.backend})",
             us["plant compiled"],
             us["plant numpy"],
@@ -118,7 +118,7 @@ def run(repeat: int) -> list[dict]:
     ):
         rows.append(
             _row(
-                "sample: law 3.44 + joint PID + allocation + 2 RK4",
+                "sample: law 3.44 + joint PID + allocation + RK4 (10 ms)",
                 label,
                 us[f"sample {name}"],
                 us["sample numpy"],

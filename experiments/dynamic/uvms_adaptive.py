@@ -6,9 +6,10 @@ trajectory (trapezoidal velocity profile) with the vehicle's null roll-pitch and
 secondary tasks; the integrated references go to the vehicle's adaptive law (reduced regressors:
 Eq. 3.18 for the vehicle, 3.22 per link, 9 + 42 parameters with arm knowledge, 9 without) and to a
 joint PID; thrusters and torque-limited motors drive the coupled vehicle-arm model (robots.dynamics,
-2 RK4 steps per 10 ms sample). Each law first runs its own learning phase (station keeping, arm still,
-§3.3.1; every parameter from zero), then all track the same EE trajectory. A third run starts the
-links' parameters at the arm model's values ("links from the model"): the ideal case of the law.
+one 10 ms RK4 step per sample, within 5e-9 of 2.5 ms steps). Each law first runs its own learning
+phase (station keeping, arm still, §3.3.1; every parameter from zero), then all track the same EE
+trajectory. A third run starts the links' parameters at the arm model's values ("links from the
+model"): the ideal case of the law.
 
 Stand-ins (the thesis' vehicle of its ref. [17] and the TRIDENT arm tables are unpublished): Girona 500,
 the TRIDENT project's vehicle (``robots.girona500``), carrying ``robots.arms.trident_arm_7dof`` at 6% of
@@ -40,7 +41,7 @@ from taskqp.trajectories import PoseTrajectory, Segment, trapezoidal
 from tasks import EndEffectorPose, ManipulabilityGradient, VehicleAttitude, VehiclePose
 
 DT = 0.01
-PLANT_SUBSTEPS = 2
+PLANT_SUBSTEPS = 1  # one 10 ms RK4 step: within 5e-9 of four 2.5 ms steps over 3 s (checked)
 #: Arm start [rad]: elbow bent, the hand ahead of and below the vehicle.
 Q0 = np.array([0.0, 0.6, 0.0, 1.2, 0.0, 0.8, 0.0])
 #: EE move: translation [m] and rotation (axis, angle [rad]) over MOVE_S, then a hold.
