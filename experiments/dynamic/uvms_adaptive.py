@@ -229,37 +229,42 @@ def run(ctx: RunContext) -> dict:
 def _figures(
     ctx: RunContext, runs: dict[str, StackLog], errors: dict[str, tuple[np.ndarray, np.ndarray]]
 ) -> None:
-    fig, axes = new_figure(2, 1, size=(8, 6))
-    for label, log in runs.items():
-        axes[0, 0].plot(log.t, np.linalg.norm(log.tau_c[:, :3], axis=1), label=label)
-        axes[1, 0].plot(log.t, np.linalg.norm(log.tau_c[:, 3:], axis=1), label=label)
-    axes[0, 0].set_ylabel("||control force|| [N]")
-    axes[1, 0].set_ylabel("||control moment|| [N m]")
-    axes[1, 0].set_xlabel("t [s]")
-    axes[0, 0].set_title("Fig. 3.19: control forces and moments")
-    axes[0, 0].legend()
-    save(fig, ctx.out_dir / "fig3_19_control.png")
-    fig, axes = new_figure(2, 1, size=(8, 6))
-    for label, log in runs.items():
-        axes[0, 0].plot(log.t, np.linalg.norm(log.vehicle_error[:, :3], axis=1), label=label)
-        axes[1, 0].plot(log.t, np.linalg.norm(log.vehicle_error[:, 3:], axis=1), label=label)
-    axes[0, 0].set_ylabel("vehicle position error [m]")
-    axes[1, 0].set_ylabel("vehicle orientation error ||eps~||")
-    axes[1, 0].set_xlabel("t [s]")
-    axes[0, 0].set_title("Fig. 3.20: vehicle error norms")
-    axes[0, 0].legend()
-    save(fig, ctx.out_dir / "fig3_20_vehicle_errors.png")
-    fig, axes = new_figure(2, 1, size=(8, 6))
-    for label, log in runs.items():
-        p_err, o_err = errors[label]
-        axes[0, 0].plot(log.t, p_err, label=label)
-        axes[1, 0].plot(log.t, o_err, label=label)
-    axes[0, 0].set_ylabel("EE position error [m]")
-    axes[1, 0].set_ylabel("EE orientation error ||eps~||")
-    axes[1, 0].set_xlabel("t [s]")
-    axes[0, 0].set_title("Fig. 3.21: end-effector error norms")
-    axes[0, 0].legend()
-    save(fig, ctx.out_dir / "fig3_21_ee_errors.png")
+    norm = np.linalg.norm
+    panels = {
+        "fig3_19_control.png": (
+            "Fig. 3.19: control forces and moments",
+            ("||control force|| [N]", "||control moment|| [N m]"),
+            {
+                label: (norm(log.tau_c[:, :3], axis=1), norm(log.tau_c[:, 3:], axis=1))
+                for label, log in runs.items()
+            },
+        ),
+        "fig3_20_vehicle_errors.png": (
+            "Fig. 3.20: vehicle error norms",
+            ("vehicle position error [m]", "vehicle orientation error ||eps~||"),
+            {
+                label: (norm(log.vehicle_error[:, :3], axis=1), norm(log.vehicle_error[:, 3:], axis=1))
+                for label, log in runs.items()
+            },
+        ),
+        "fig3_21_ee_errors.png": (
+            "Fig. 3.21: end-effector error norms",
+            ("EE position error [m]", "EE orientation error ||eps~||"),
+            errors,
+        ),
+    }
+    for name, (title, ylabels, series) in panels.items():
+        fig, axes = new_figure(2, 1, size=(8, 6))
+        for label, (top, bottom) in series.items():
+            t = runs[label].t
+            axes[0, 0].plot(t, top, label=label)
+            axes[1, 0].plot(t, bottom, label=label)
+        axes[0, 0].set_ylabel(ylabels[0])
+        axes[1, 0].set_ylabel(ylabels[1])
+        axes[1, 0].set_xlabel("t [s]")
+        axes[0, 0].set_title(title)
+        axes[0, 0].legend()
+        save(fig, ctx.out_dir / name)
 
 
 EXPERIMENT = Experiment(

@@ -13,7 +13,7 @@ from robots.actuation.joint_motors import JointMotors
 from robots.actuation.thrusters import ThrusterLayout, bluerov2_heavy_layout
 from robots.dynamics import UVMSDynamics, UVMSPlant
 from robots.rotations import rotation_to_quaternion_unchecked
-from taskqp.control import compile_function, find_compiler
+from taskqp.control import PID, VelocityPI, compile_function, find_compiler
 from taskqp.control.joint_control import ComputedTorque, JointPID
 from taskqp.control.recursive import (
     Chain,
@@ -65,42 +65,45 @@ def _buoyancy_forces(robot, vehicle, dynamics, configuration):
     return forces
 
 
-def test_full_recursive_regressor_times_true_parameters_is_the_rnea_vehicle_wrench(scene):
-    """Y_bar(q, R, zeta, zeta_dot) theta = tau_v of RNEA (gravity + buoyancy), random states."""
-    vehicle, robot, chain = scene
+def _rnea_vehicle_wrenches(scene, seed: int, moving: bool):
+    """(state, zeta, zeta_dot, tau_v of RNEA with gravity + buoyancy) for 10 random states; at rest
+    unless ``moving``. Also returns the model's link volumes and centres of buoyancy."""
+    vehicle, robot, _ = scene
     dynamics = UVMSDynamics(robot, vehicle)
     model = dynamics.rigid_model(gravity=True)
     data = model.createData()
-    theta = full_parameters(
-        robot, vehicle, [l.volume for l in dynamics.links], [l.cob for l in dynamics.links]
-    )
-    rng = np.random.default_rng(7)
+    rng = np.random.default_rng(seed)
+    cases = []
     for _ in range(10):
         state = robot.random_state(rng)
-        zeta, zeta_dot = rng.normal(size=robot.nv), rng.normal(size=robot.nv)
+        zeta, zeta_dot = (
+            (rng.normal(size=robot.nv), rng.normal(size=robot.nv)) if moving else (np.zeros(13),) * 2
+        )
         fext = _buoyancy_forces(robot, vehicle, dynamics, state.configuration)
-        tau = pin.rnea(model, data, state.configuration, zeta, zeta_dot, fext)
+        cases.append(
+            (state, zeta, zeta_dot, pin.rnea(model, data, state.configuration, zeta, zeta_dot, fext)[:6])
+        )
+    return cases, [link.volume for link in dynamics.links], [link.cob for link in dynamics.links]
+
+
+def test_full_recursive_regressor_times_true_parameters_is_the_rnea_vehicle_wrench(scene):
+    """Y_bar(q, R, zeta, zeta_dot) theta = tau_v of RNEA (gravity + buoyancy), random states."""
+    vehicle, robot, chain = scene
+    cases, volumes, cobs = _rnea_vehicle_wrenches(scene, 7, moving=True)
+    theta = full_parameters(robot, vehicle, volumes, cobs)
+    for state, zeta, zeta_dot, tau_v in cases:
         Y = full_regressor(chain, state.R_IB, state.q, zeta, zeta_dot, vehicle.gravity)
-        np.testing.assert_allclose(Y @ theta, tau[:6], rtol=0, atol=REGRESSOR_TOL)
+        np.testing.assert_allclose(Y @ theta, tau_v, rtol=0, atol=REGRESSOR_TOL)
 
 
 def test_reduced_recursive_regressor_gives_the_static_vehicle_wrench(scene):
     """At rest, the reduced Y_bar (3.18 + 3.22 per link) with the restoring parameters is RNEA's tau_v."""
     vehicle, robot, chain = scene
-    dynamics = UVMSDynamics(robot, vehicle)
-    model = dynamics.rigid_model(gravity=True)
-    data = model.createData()
-    theta = reduced_parameters(
-        robot, vehicle, [l.volume for l in dynamics.links], [l.cob for l in dynamics.links]
-    )
-    rng = np.random.default_rng(8)
-    zero = np.zeros(robot.nv)
-    for _ in range(10):
-        state = robot.random_state(rng)
-        fext = _buoyancy_forces(robot, vehicle, dynamics, state.configuration)
-        tau = pin.rnea(model, data, state.configuration, zero, zero, fext)
+    cases, volumes, cobs = _rnea_vehicle_wrenches(scene, 8, moving=False)
+    theta = reduced_parameters(robot, vehicle, volumes, cobs)
+    for state, _, _, tau_v in cases:
         np.testing.assert_allclose(
-            reduced_regressor(chain, state.R_IB, state.q) @ theta, tau[:6], rtol=0, atol=REGRESSOR_TOL
+            reduced_regressor(chain, state.R_IB, state.q) @ theta, tau_v, rtol=0, atol=REGRESSOR_TOL
         )
 
 
@@ -148,7 +151,7 @@ def test_uvms_law_numpy_vm_and_compiled_agree(scene, tmp_path):
                 np.testing.assert_allclose(a, b, rtol=0, atol=PARITY_TOL)
 
 
-def _stack(scene, hierarchy, backend="numpy", joints=None):
+def _stack(scene, hierarchy, backend="numpy", joints=None, law=None):
     vehicle, robot, chain = scene
     dynamics = UVMSDynamics(robot, vehicle, armature=[0.5] * 4 + [0.1] * 3)
     layout = bluerov2_heavy_layout()
@@ -161,14 +164,15 @@ def _stack(scene, hierarchy, backend="numpy", joints=None):
         robot, vehicle, [l.volume for l in dynamics.links], [l.cob for l in dynamics.links]
     )
     base = adaptive_law(vehicle)
-    law = RecursiveAdaptiveLaw(chain, K_s=base.K_s, K_theta=base.K_theta, theta0=theta)
+    if law is None:
+        law = RecursiveAdaptiveLaw(chain, K_s=base.K_s, K_theta=base.K_theta, theta0=theta)
     inertia = np.diag(dynamics.mass_matrix(robot.state(q=Q0).configuration))[6:]
     joints = (
         JointPID.tuned(inertia, bandwidth=10.0, integral_time=1.0)
         if joints is None
         else joints(dynamics, inertia)
     )
-    return ClosedStack(taskqp.STPIK(hierarchy), plant, law, joints, plant_substeps=2, backend=backend)
+    return ClosedStack(taskqp.STPIK(hierarchy), plant, law, joints, plant_substeps=1, backend=backend)
 
 
 def test_closed_stack_tracks_a_slow_end_effector_trajectory(scene):
@@ -204,13 +208,28 @@ def test_joint_limit_holds_in_the_dynamic_loop(scene):
     assert log.q[:, 3].max() < limit.thresholds.upper_physical
 
 
-def test_closed_stack_compiled_dynamic_layer_matches_numpy(scene):
-    """The code-generated dynamic layer gives the numpy run's trajectory."""
-    _, robot, _ = scene
+VEHICLE_LAWS = {
+    "recursive adaptive 3.44": None,
+    "adaptive 3.18": lambda vehicle: adaptive_law(vehicle),
+    "PID": lambda vehicle: PID(K_P=200.0, K_I=20.0, K_D=300.0, integral_limit=50.0),
+    "velocity PI 3.47": lambda vehicle: VelocityPI(K_P=300.0, K_I=30.0, integral_limit=50.0),
+}
+
+
+@pytest.mark.parametrize("law", VEHICLE_LAWS)
+def test_closed_stack_generated_sample_matches_numpy(scene, law):
+    """With each vehicle law, the generated sample (law + PID + allocation + CasADi plant, on the VM)
+    gives the numpy run's trajectory (Pinocchio plant)."""
+    vehicle, robot, _ = scene
     state = robot.state(q=Q0)
     hierarchy = taskqp.Hierarchy([[VehicleAttitude(robot)]])
-    runs = [_stack(scene, hierarchy, backend).run(state, 0.3) for backend in ("numpy", "vm")]
+    make = VEHICLE_LAWS[law]
+    runs = [
+        _stack(scene, hierarchy, backend, law=None if make is None else make(vehicle)).run(state, 0.3)
+        for backend in ("numpy", "vm")
+    ]
     np.testing.assert_allclose(runs[0].final_x, runs[1].final_x, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(runs[0].tau_c, runs[1].tau_c, rtol=0, atol=1e-7)
 
 
 def test_computed_torque_runs_in_the_stack(scene):
