@@ -241,3 +241,15 @@ def test_computed_torque_runs_in_the_stack(scene):
         state, 1.0
     )
     assert np.abs(log.q[-1] - Q0).max() < 1e-2
+
+
+def test_closed_stack_takes_any_solver_object(scene):
+    """HQP in place of STPIK (anything with solve(state, t) -> .zeta): the vehicle stays level."""
+    _, robot, _ = scene
+    state = robot.state(rpy=(0.05, -0.05, 0.0), q=Q0)
+    hierarchy = taskqp.Hierarchy([[VehicleAttitude(robot)]])
+    stack = _stack(scene, hierarchy)
+    stack = ClosedStack(taskqp.HQP(hierarchy), stack.plant, stack.law, stack.joints)
+    log = stack.run(state, 1.0)
+    assert np.abs(robots.State(log.position[-1], log.quaternion[-1], log.q[-1]).rpy[:2]).max() < 0.05
+    assert log.task_errors["vehicle_attitude"][-1] < log.task_errors["vehicle_attitude"][0]
