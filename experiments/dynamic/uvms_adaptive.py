@@ -58,7 +58,7 @@ THESIS_RATIO = 0.8  # "20% lower than the peak error obtained by the other contr
 class Scene:
     """Vehicle, arm, coupled model, plant, chain and the true reduced parameters."""
 
-    def __init__(self) -> None:
+    def __init__(self, arm_density: float = ARM_DENSITY) -> None:
         from robots.dynamics.links import default_link_hydrodynamics
 
         self.vehicle = robots.girona500()
@@ -67,7 +67,7 @@ class Scene:
             arm, vehicle=self.vehicle, mount=robots.mount_from([0.5, 0.0, 0.35], [0, np.pi / 2, 0])
         )
         links = [
-            default_link_hydrodynamics(self.robot.model.inertias[j], ARM_DENSITY, self.vehicle.rho)
+            default_link_hydrodynamics(self.robot.model.inertias[j], arm_density, self.vehicle.rho)
             for j in range(2, self.robot.model.njoints)
         ]
         self.dynamics = UVMSDynamics(self.robot, self.vehicle, links, armature=ARMATURE)
@@ -146,7 +146,8 @@ def ee_errors(log: StackLog, trajectory) -> tuple[np.ndarray, np.ndarray]:
 
 def run(ctx: RunContext) -> dict:
     scale, backend = ctx.options["time_scale"], ctx.options["backend"]
-    scene = Scene()
+    density = ctx.options["arm_density"]
+    scene = Scene(density)
     move = MOVE_S * scale
     runs: dict[str, StackLog] = {}
     errors: dict[str, tuple[np.ndarray, np.ndarray]] = {}
@@ -219,7 +220,7 @@ def run(ctx: RunContext) -> dict:
         "estimated": [
             "vehicle: Girona 500 stands in for the thesis' ref. [17] vehicle (robots.girona500 docstring)",
             "arm: TRIDENT 7-DOF stand-in geometry, mass split, limits (robots.arms.trident_arm_7dof)",
-            f"arm density {ARM_DENSITY:g} kg/m^3 (buoyancy), link drag from robots.dynamics.links",
+            f"arm density {density:g} kg/m^3 (buoyancy), link drag from robots.dynamics.links",
             f"thruster layout (BlueROV2 Heavy geometry x3) and {THRUST_MAX:g} N per thruster",
             f"motor torque limits {MOTOR_LIMITS.tolist()} N m and armature {ARMATURE.tolist()} kg m^2",
         ],
@@ -274,5 +275,6 @@ EXPERIMENT = Experiment(
     options=(
         Option("time_scale", float, 1.0, "multiplies every phase duration (e.g. 0.05 for a smoke run)"),
         Option("backend", str, "compiled", "dynamic layer: compiled (C, cached) | vm | numpy"),
+        Option("arm_density", float, ARM_DENSITY, "arm links' density [kg/m^3] (their weight in water)"),
     ),
 )
