@@ -1,10 +1,12 @@
 """The coupled UVMS plant of robots.dynamics as CasADi expressions, for code generation.
 
-An independent implementation of Eq. (2.22): the body Jacobians come from the velocity propagation
-of Eq. (3.34) (J_i = U_i^T J_{i-1} + s_i e_i^T), the mass matrix is sum_i J_i^T I_i J_i plus the
-vehicle's added mass and the motors' armature, the bias sum_i J_i^T (I_i a_i + nu_i x* I_i nu_i -
-f_ext,i) with the bias accelerations a_i = U_i^T a_{i-1} + nu_i x (qdot_i s_i); the hull's
-hydrodynamics and the links' weight, buoyancy and drag as in robots.dynamics. The numpy plant
+An independent implementation of Eq. (2.22) with the thesis' recursions: twists by the velocity
+propagation (3.34) and bias accelerations a_i = U_i^T a_{i-1} + nu_i x (qdot_i s_i); each body's
+bias wrench h_i = I_i a_i + nu_i x* I_i nu_i - f_ext,i summed back by the wrench recursion (3.36),
+h_{i-1} += U_i h_i, whose joint components s_i^T h_i and vehicle part h_0 are the bias; the mass
+matrix by composite inertias (CRBA in the thesis' frames: I^c_{i-1} = I_{i-1} + U_i I^c_i U_i^T),
+plus the vehicle's added mass and the motors' armature; the hull's hydrodynamics and the links'
+weight, buoyancy and drag as in robots.dynamics. The numpy plant
 (Pinocchio) and this one check each other (tests/taskqp/control/test_uvms_symbolic.py).
 """
 
@@ -31,6 +33,25 @@ def _spatial_inertia(inertia) -> np.ndarray:
     return M
 
 
+def _spd_solve(M, b):
+    """M^-1 b for a symmetric positive definite SX matrix by an unpivoted LDL^T factorisation
+    (~n^3/6 operations, against the ~n^3 of casadi.solve's symbolic QR)."""
+    n = M.shape[0]
+    L = [[None] * n for _ in range(n)]
+    D = [None] * n
+    for j in range(n):
+        D[j] = M[j, j] - sum((L[j][k] * L[j][k] * D[k] for k in range(j)), ca.SX(0))
+        for i in range(j + 1, n):
+            L[i][j] = (M[i, j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)), ca.SX(0))) / D[j]
+    y = [None] * n
+    for i in range(n):
+        y[i] = b[i] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))
+    x = [None] * n
+    for i in range(n - 1, -1, -1):
+        x[i] = y[i] / D[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))
+    return ca.vertcat(*x)
+
+
 def _crm(twist, motion):
     v, w = twist[0:3], twist[3:6]
     return ca.vertcat(sx.cross(w, motion[0:3]) + sx.cross(v, motion[3:6]), sx.cross(w, motion[3:6]))
@@ -52,7 +73,7 @@ class SymbolicUVMSPlant:
     def acceleration(self, x, tau, current_I):
         """zeta_dot of Eq. (2.22) for the plant state x (SX) and generalized force tau."""
         d, chain = self.dynamics, self.chain
-        n, nv = chain.n_joints, 6 + chain.n_joints
+        n = chain.n_joints
         sw, vehicle = d.switches, d.vehicle
         quaternion = x[3:7]
         R_hull = sx.rotation(quaternion)  # as the numpy plant: the step's own quaternion
@@ -60,10 +81,9 @@ class SymbolicUVMSPlant:
         nu, q, qdot = x[7:13], x[13 : 13 + n], x[13 + n : 13 + 2 * n]
         g, rho = vehicle.gravity, vehicle.rho
         e_z = ca.DM([0.0, 0.0, 1.0])
-        J = ca.horzcat(ca.SX.eye(6), ca.SX.zeros(6, n))
+        # forward: velocity propagation (3.34), bias accelerations, each body's bias wrench h_i
         twist, accel = nu, ca.SX.zeros(6, 1)
-        M = ca.mtimes([J.T, ca.DM(self.inertias[0]), J])
-        bias = ca.mtimes(J.T, sx.coriolis_force(self.inertias[0], twist))
+        maps, axes, wrenches = [], [], [sx.coriolis_force(self.inertias[0], nu)]
         R_acc = ca.SX.eye(3)
         for i in range(n):
             R, p = _joint_transform_sx(chain, i, q[i])
@@ -71,14 +91,10 @@ class SymbolicUVMSPlant:
             s = ca.DM(chain.unit_twist(i))
             twist = ca.mtimes(U.T, twist) + qdot[i] * s
             accel = ca.mtimes(U.T, accel) + _crm(twist, qdot[i] * s)
-            column = ca.SX.zeros(6, nv)
-            column[:, 6 + i] = s
-            J = ca.mtimes(U.T, J) + column
             R_acc = ca.mtimes(R_acc, R)
             R_Ii = ca.mtimes(R_IB, R_acc)
             down = ca.mtimes(R_Ii.T, e_z)
-            inertia = ca.DM(self.inertias[i + 1])
-            h = ca.mtimes(inertia, accel) + sx.coriolis_force(self.inertias[i + 1], twist)
+            h = ca.mtimes(ca.DM(self.inertias[i + 1]), accel) + sx.coriolis_force(self.inertias[i + 1], twist)
             weight = (self.link_mass[i] * g * sw.gravity) * down
             lift = -(rho * g * d.links[i].volume * sw.link_buoyancy) * down
             cob = ca.DM(d.links[i].cob)
@@ -92,13 +108,30 @@ class SymbolicUVMSPlant:
                 moment = (
                     moment + sx.cross(cob, drag) - (ca.DM(d._a_lin[i]) + ca.DM(d._a_quad[i]) * ca.fabs(w)) * w
                 )
-            h = h - ca.vertcat(force, moment)
-            M = M + ca.mtimes([J.T, inertia, J])
-            bias = bias + ca.mtimes(J.T, h)
+            maps.append(U)
+            axes.append(s)
+            wrenches.append(h - ca.vertcat(force, moment))
+        # backward: wrench recursion (3.36) for the bias, composite inertias for M (CRBA)
+        bias = [None] * (n + 6)
+        M = ca.SX.zeros(6 + n, 6 + n)
+        f = wrenches[n]
+        composite = ca.DM(self.inertias[n])
+        for i in range(n - 1, -1, -1):  # link i + 1 (joint i) in frame i + 1
+            bias[6 + i] = ca.mtimes(axes[i].T, f)
+            F = ca.mtimes(composite, axes[i])
+            M[6 + i, 6 + i] = ca.mtimes(axes[i].T, F)
+            for j in range(i - 1, -2, -1):  # carry F up to frame j + 1 (j = -1: the vehicle)
+                F = ca.mtimes(maps[j + 1], F)
+                if j >= 0:
+                    M[6 + j, 6 + i] = M[6 + i, 6 + j] = ca.mtimes(axes[j].T, F)
+            M[0:6, 6 + i] = F
+            M[6 + i, 0:6] = F.T
+            f = wrenches[i] + ca.mtimes(maps[i], f)
+            composite = ca.DM(self.inertias[i]) + ca.mtimes([maps[i], composite, maps[i].T])
+        M[0:6, 0:6] = composite + ca.DM(d._M_A)
         M = M + ca.diag(ca.DM(self.armature))
-        M[0:6, 0:6] = M[0:6, 0:6] + ca.DM(d._M_A)
-        bias[0:6] = bias[0:6] + self._vehicle_terms(R_hull, nu, current_I)
-        return ca.solve(M, tau - bias)
+        bias_vector = ca.vertcat(f + self._vehicle_terms(R_hull, nu, current_I), *bias[6:])
+        return _spd_solve(M, tau - bias_vector)
 
     def _vehicle_terms(self, R, nu, current_I):
         d, vehicle = self.dynamics, self.dynamics.vehicle
