@@ -248,14 +248,25 @@ class ClosedStack:
         return x_next, tau_v, u_thr, tau_q, n_thr, n_mot, tau_c, tau_q_c, e, s, z1, z2
 
     def _compiled_sample(self, backend: str) -> Callable:
+        sample_function = self.symbolic_sample()
+        # one packed input and one packed output: the call overhead grows with the argument count
+        inputs = [ca.MX.sym(f"in{k}", sample_function.size1_in(k)) for k in range(sample_function.n_in())]
+        packed = ca.Function(
+            "taskqp_uvms_sample_packed",
+            [ca.vertcat(*inputs)],
+            [ca.vertcat(*sample_function(*inputs))],
+        )
         function: CompiledFunction = compile_function(
-            self.symbolic_sample(), compiler=AUTO if backend == "compiled" else None
+            packed, compiler=AUTO if backend == "compiled" else None
         )
         self.compiled_backend = function.backend
+        sizes = [sample_function.size1_out(k) for k in range(sample_function.n_out())]
+        cuts = np.cumsum(sizes)[:-1]
         current = self.current_I
 
         def sample(x, ref, q_d, qdot_d, z_law, z_joint):
-            outs = [np.asarray(o).ravel() for o in function(x, ref, q_d, qdot_d, z_law, z_joint, current)]
+            out = np.asarray(function(np.concatenate((x, ref, q_d, qdot_d, z_law, z_joint, current)))).ravel()
+            outs = np.split(out, cuts)
             if not np.all(np.isfinite(outs[0])):
                 raise TaskqpError(
                     "the compiled UVMS sample gave a non-finite state: check gains, dt and limits"
