@@ -80,15 +80,23 @@ class Scene:
         )
         self.state0 = self.robot.state(q=Q0)
 
-    def law(self, arm_knowledge: bool, arm_model: bool = False) -> RecursiveAdaptiveLaw:
-        """Gains of taskqp.control.tuning.adaptive_law (bandwidth 1 rad/s); parameters start at zero,
-        except, with ``arm_model``, the links' at the arm's model values (theta_i of Eq. 3.22)."""
+    def law(
+        self, arm_knowledge: bool, arm_model: bool = False, link_rate: float = 1.0
+    ) -> RecursiveAdaptiveLaw:
+        """Gains of taskqp.control.tuning.adaptive_law (bandwidth 1 rad/s), the links' adaptation rates
+        ``link_rate`` times the vehicle's GB and F rates; parameters start at zero, except, with
+        ``arm_model``, the links' at the arm's model values (theta_i of Eq. 3.22)."""
         base = adaptive_law(self.vehicle, bandwidth=1.0)
         theta0 = np.zeros(9 + (6 * self.chain.n_joints if arm_knowledge else 0))
         if arm_knowledge and arm_model:
             theta0[9:] = self.theta_true[9:]
         return RecursiveAdaptiveLaw(
-            self.chain, K_s=base.K_s, K_theta=base.K_theta, arm_knowledge=arm_knowledge, theta0=theta0
+            self.chain,
+            K_s=base.K_s,
+            K_theta=base.K_theta,
+            K_theta_links=base.K_theta[:6] / link_rate,
+            arm_knowledge=arm_knowledge,
+            theta0=theta0,
         )
 
     def joint_pid(self) -> JointPID:
@@ -161,7 +169,7 @@ def run(ctx: RunContext) -> dict:
     done = 0
     trajectory = scene.ee_trajectory(move)
     for label, (knowledge, arm_model) in labels.items():
-        law = scene.law(knowledge, arm_model)
+        law = scene.law(knowledge, arm_model, ctx.options["link_rate"])
         learning = scene.stack(scene.station_keeping(), law, backend).run(scene.state0, LEARNING_S * scale)
         done += 1
         ctx.progress(done, total, "uvms-adaptive")
@@ -207,6 +215,7 @@ def run(ctx: RunContext) -> dict:
             "8 thrusters, torque-limited joint motors, joint PID"
         ),
         "durations_s": {"learning": LEARNING_S * scale, "move": move, "hold": HOLD_S * scale},
+        "link_adaptation_rate_relative_to_vehicle": ctx.options["link_rate"],
         "table": {
             "peak vehicle orientation error, with arm knowledge": with_arm,
             "peak vehicle orientation error, without arm knowledge": without,
@@ -276,5 +285,6 @@ EXPERIMENT = Experiment(
         Option("time_scale", float, 1.0, "multiplies every phase duration (e.g. 0.05 for a smoke run)"),
         Option("backend", str, "compiled", "dynamic layer: compiled (C, cached) | vm | numpy"),
         Option("arm_density", float, ARM_DENSITY, "arm links' density [kg/m^3] (their weight in water)"),
+        Option("link_rate", float, 1.0, "links' adaptation rates relative to the vehicle's GB and F rates"),
     ),
 )
