@@ -11,6 +11,8 @@ terms off, the vehicle rows are the vehicle plant's own equation (tested to 1e-1
 
 Each term can be switched off (:class:`HydrodynamicSwitches`); with all of them off and gravity
 on, the model is the rigid multibody system of Pinocchio (tested against ``pin.rnea``/``pin.aba``).
+Forward dynamics solves M zeta_dot = tau - n rather than calling ABA, because a general 6x6 added
+mass (e.g. different surge and sway terms) is not a rigid-body inertia ABA could carry.
 """
 
 from __future__ import annotations
