@@ -1,4 +1,4 @@
-"""The ``taskqp`` command line: ``list``, ``run <experiment>``, ``bench [name ...]``."""
+"""The ``taskqp`` command line: ``list``, ``run <experiment>``, ``bench [name ...]``, ``console``."""
 
 from __future__ import annotations
 
@@ -128,6 +128,12 @@ def _cmd_bench(args) -> int:
     return 0
 
 
+def _cmd_console(args) -> int:
+    from taskqp.operator.server import run_console
+
+    return run_console(host=args.host, port=args.port, mode=args.mode)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="taskqp", description="Planning and control of underwater vehicle-manipulator systems."
@@ -140,6 +146,14 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="run timing benchmarks and print a table")
     bench.add_argument("names", nargs="*", help="benchmarks to run (default: all)")
     bench.add_argument("--repeat", type=int, default=2000, help="timed repeats per case (default: 2000)")
+    console = sub.add_parser(
+        "console", help="serve the assistive ROV console (thesis §4.3) as a local web page"
+    )
+    console.add_argument("--port", type=int, default=8765, help="TCP port (default: 8765; 0: any free port)")
+    console.add_argument("--host", default="127.0.0.1", help="address to listen on (default: 127.0.0.1)")
+    console.add_argument(
+        "--mode", choices=("kinematic", "dynamic"), default="kinematic", help="initial driving"
+    )
     return parser
 
 
@@ -157,6 +171,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_run(args, rest)
         if rest:
             parser.error(f"unrecognized arguments: {' '.join(rest)}")
+        if args.command == "console":
+            return _cmd_console(args)
         return _cmd_bench(args)
     except TaskqpError as err:
         print(f"taskqp: error: {err}", file=sys.stderr)
