@@ -21,7 +21,7 @@ from taskqp.errors import TaskqpError
 MODES = ("kinematic", "dynamic")
 #: Velocity PI gains for the Girona 500 [N s/m, N m s/rad; N/m, N m/rad] and the integral clamp.
 K_P = np.array([300.0, 300.0, 300.0, 200.0, 200.0, 200.0])
-K_I = np.array([60.0, 60.0, 60.0, 100.0, 100.0, 100.0])
+K_I = np.array([300.0, 300.0, 300.0, 100.0, 100.0, 100.0])
 INTEGRAL_LIMIT = np.array([300.0, 300.0, 300.0, 60.0, 60.0, 60.0])
 
 
