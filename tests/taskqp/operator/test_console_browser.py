@@ -68,9 +68,13 @@ def _until(condition, timeout=5.0, what="condition"):
 
 def _distinct_colours(page, canvas_id: str) -> int:
     return page.evaluate(
-        """id => { const c = document.getElementById(id), d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-                   const s = new Set(); for (let i = 0; i < d.length; i += 16) s.add((d[i] << 16) | (d[i+1] << 8) | d[i+2]);
-                   return s.size; }""",
+        """id => {
+            const c = document.getElementById(id);
+            const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+            const s = new Set();
+            for (let i = 0; i < d.length; i += 16) s.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+            return s.size;
+        }""",
         canvas_id,
     )
 
