@@ -279,7 +279,8 @@ class AssistiveFramework:
                 self.heading_task.set_target((0.0, math.radians(self.parameters["heading_deg"])))
             if key == "auto_altitude":
                 self.altitude_task.set_target(self.parameters["altitude_target"])
-            self.switched_to_altitude = False
+            if key in ("auto_depth", "auto_altitude"):
+                self.switched_to_altitude = False
             self.hierarchy.enable(name)
             changes.append(f"{key} enabled")
         else:

@@ -21,6 +21,7 @@ import numpy as np
 
 from taskqp.errors import TaskqpError
 from taskqp.operator.assistance import PARAMETERS, TOGGLES, AssistiveFramework
+from taskqp.operator.telemetry import PLOTS, task_series
 from taskqp.operator.vehicle_sim import MODES, VehicleSimulator
 from tasks import SetBasedTask
 
@@ -28,21 +29,6 @@ LOG = logging.getLogger(__name__)
 PERIOD = 0.01
 #: Behind by more than this many periods, the loop drops the lost time instead of catching up.
 MAX_LAG_STEPS = 5
-#: Plotted series: key -> (task name, "error" for equality tasks or "value" for set-based ones).
-PLOTS = {
-    "attitude": ("attitude", "error"),
-    "heading": ("heading", "error"),
-    "field_of_view": ("field_of_view", "error"),
-    "auto_altitude": ("auto_altitude", "error"),
-    "auto_depth": ("auto_depth", "error"),
-    "command": ("operator", "error"),
-    "obstacle_avoidance": ("obstacle_avoidance", "value"),
-    "minimum_altitude": ("minimum_altitude", "value"),
-    "pitch_limit": ("pitch_limit", "value"),
-    "roll_limit": ("roll_limit", "value"),
-}
-#: Laser returns beyond this distance are plotted at it [m].
-PLOT_DISTANCE_CAP = 15.0
 
 
 def _finite(values) -> list:
@@ -206,21 +192,8 @@ class ConsoleSession:
         return out
 
     def _plot_values(self, state) -> dict:
-        fw = self.framework
-        values = {}
-        for key, (name, kind) in PLOTS.items():
-            if key == "command":
-                values[key] = _finite([fw.command_error(state, self._zeta)])
-                continue
-            task = fw.hierarchy.task(name)
-            if kind == "error":
-                values[key] = _finite(task.error(state, self.t))
-            else:
-                value = float(task.value(state)[0])
-                values[key] = _finite(
-                    [min(value, PLOT_DISTANCE_CAP) if key == "obstacle_avoidance" else value]
-                )
-        return values
+        series = task_series(self.framework, state, self._zeta, self.t)
+        return {key: _finite(values) for key, values in series.items()}
 
     def _telemetry(self, state, report) -> dict:
         fw = self.framework

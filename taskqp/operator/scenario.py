@@ -75,25 +75,26 @@ class Scenario:
 
 
 def survey_seabed() -> HeightMap:
-    """Depth d(x, y) [m] on a 1 m grid, x in [-30, 70], y in [-40, 40]: ~108 m deep, sloping up to
-    the east, with ripples and a mound at (22, 0) that rises to ~101.5 m."""
+    """Depth d(x, y) [m] on a 1 m grid, x in [-30, 70], y in [-40, 40]: ~106.5 m deep at the start,
+    deepening northwards (+x) by 5 cm/m, with 0.4 m ripples and a mound at (20, 0) rising 6 m."""
     x = np.arange(-30.0, 70.0 + 1e-9, 1.0)
     y = np.arange(-40.0, 40.0 + 1e-9, 1.0)
     X, Y = np.meshgrid(x, y, indexing="ij")
-    mound = 6.0 * np.exp(-((X - 22.0) ** 2 + Y**2) / (2.0 * 5.0**2))
-    depths = 108.0 - 0.02 * X + 0.4 * np.sin(0.35 * X) * np.cos(0.3 * Y) - mound
+    mound = 6.0 * np.exp(-((X - 20.0) ** 2 + Y**2) / (2.0 * 4.0**2))
+    depths = 106.5 + 0.05 * X + 0.4 * np.sin(0.35 * X) * np.cos(0.3 * Y) - mound
     return HeightMap(x, y, depths, outside="clamp")
 
 
 def default_scenario() -> Scenario:
-    """The survey scene: start at (0, 0, 100) heading north (+x), the panel 38 m ahead on the seabed."""
+    """The survey scene: start at (0, 0, 100) heading north (+x), a 4 m tall panel 38 m ahead on the
+    seabed (its top ~104.3 m deep: flying over it at 100 m passes the 5 m minimum altitude)."""
     seabed = survey_seabed()
     px, py = 38.0, 3.0
-    panel_half = np.array([0.2, 1.2, 1.0])
+    panel_half = np.array([0.2, 1.2, 2.0])
     panel = Box("panel", np.array([px, py, seabed.depth(px, py) - panel_half[2]]), panel_half)
-    rocks = [("rock", 12.0, -5.0, 1.6), ("boulder", 30.0, -8.0, 2.2), ("buoy", 8.0, 4.0, 0.6)]
+    rocks = [("rock", 12.0, -5.0, 1.6), ("boulder", 30.0, -8.0, 2.2), ("buoy", 10.0, 0.8, 0.8)]
     obstacles = []
     for name, x, y, radius in rocks:
-        z = seabed.depth(x, y) - radius * 0.8 if name != "buoy" else 99.0
+        z = seabed.depth(x, y) - radius * 0.8 if name != "buoy" else 100.3
         obstacles.append(Obstacle(np.array([x, y, z]), radius, name=name))
     return Scenario(seabed, panel, obstacles, np.array([0.0, 0.0, 100.0]), np.zeros(3))

@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 
+import numpy as np
+
 
 def wrap(angle: float) -> float:
     """Angle wrapped to [-pi, pi)."""
@@ -64,3 +66,38 @@ class TaskClock:
             self.enabled[name] += dt
         for name in active:
             self.active[name] += dt
+
+
+#: Plotted series: key -> (task name, "error" for equality tasks or "value" for set-based ones).
+PLOTS = {
+    "attitude": ("attitude", "error"),
+    "heading": ("heading", "error"),
+    "field_of_view": ("field_of_view", "error"),
+    "auto_altitude": ("auto_altitude", "error"),
+    "auto_depth": ("auto_depth", "error"),
+    "command": ("operator", "error"),
+    "obstacle_avoidance": ("obstacle_avoidance", "value"),
+    "minimum_altitude": ("minimum_altitude", "value"),
+    "pitch_limit": ("pitch_limit", "value"),
+    "roll_limit": ("roll_limit", "value"),
+}
+#: Laser returns beyond this distance are plotted at it [m].
+PLOT_DISTANCE_CAP = 15.0
+
+
+def task_series(framework, state, zeta: np.ndarray, t: float) -> dict[str, np.ndarray]:
+    """The plotted quantity of each :data:`PLOTS` entry at ``state``: equality tasks' errors
+    sigma_d - sigma (Fig. 4.19-4.20), set-based tasks' values (Fig. 4.21), and the pilot
+    command's override |J zeta - u| for the reference velocity ``zeta``."""
+    series = {}
+    for key, (name, kind) in PLOTS.items():
+        if key == "command":
+            series[key] = np.array([framework.command_error(state, zeta)])
+            continue
+        task = framework.hierarchy.task(name)
+        if kind == "error":
+            series[key] = np.asarray(task.error(state, t), dtype=float)
+        else:
+            value = float(task.value(state)[0])
+            series[key] = np.array([min(value, PLOT_DISTANCE_CAP) if key == "obstacle_avoidance" else value])
+    return series
