@@ -51,7 +51,9 @@ class ConsoleSession:
         self.t = 0.0
         self.steps = 0
         self.overruns = 0
+        self.late_steps = 0
         self.step_times: deque[float] = deque(maxlen=60_000)
+        self.step_cpu_times: deque[float] = deque(maxlen=60_000)
         self.snapshot = "{}"
         self.failure: str | None = None
         self._zeta = np.zeros(6)
@@ -81,6 +83,7 @@ class ConsoleSession:
         while not self._stop.is_set():
             deadline += PERIOD
             start = time.perf_counter()
+            cpu = time.thread_time()
             with self.lock:
                 try:
                     self._step()
@@ -90,9 +93,12 @@ class ConsoleSession:
                     self._zeta = np.zeros(6)
             done = time.perf_counter()
             self.step_times.append(done - start)
+            self.step_cpu_times.append(time.thread_time() - cpu)
             if done < deadline:
                 time.sleep(deadline - done)
-            elif done - deadline > MAX_LAG_STEPS * PERIOD:
+                continue
+            self.late_steps += 1
+            if done - deadline > MAX_LAG_STEPS * PERIOD:
                 self.overruns += 1
                 deadline = done
 
@@ -240,6 +246,7 @@ class ConsoleSession:
                 "median_ms": round(float(np.median(times)) * 1e3, 4),
                 "p99_ms": round(float(np.percentile(times, 99)) * 1e3, 4),
                 "overruns": self.overruns,
+                "late_steps": self.late_steps,
             },
             "failure": self.failure,
         }

@@ -112,12 +112,17 @@ function onTelemetry(msg) {
     row("step time", `median ${msg.stats.median_ms.toFixed(2)} ms, p99 ${msg.stats.p99_ms.toFixed(2)} ms / 10 ms`) +
     (msg.failure ? row("failure", msg.failure) : "");
   $("events").textContent = msg.events.join("\n");
-  for (const [, key] of PLOT_SPEC) {
-    plots[key].push(msg.t, msg.plots[key], !!msg.enabled[key], msg.thresholds[key]);
-    plots[key].draw();
+  for (const [, key] of PLOT_SPEC) plots[key].push(msg.t, msg.plots[key], !!msg.enabled[key], msg.thresholds[key]);
+  // draw at most DRAW_RATE times a second, leaving the CPU to the simulation on small machines
+  const now = performance.now();
+  if (now - lastDraw >= 1000 / DRAW_RATE) {
+    lastDraw = now;
+    for (const [, key] of PLOT_SPEC) plots[key].draw();
+    drawViews();
   }
-  drawViews();
 }
+const DRAW_RATE = 10; // [Hz]
+let lastDraw = -Infinity;
 
 function drawViews() {
   const msg = state.telemetry;

@@ -3,23 +3,22 @@ against the real server on localhost. No browser mock: if Chromium or Playwright
 these tests fail with the command that installs it (CI installs both)."""
 
 import json
-import shutil
 import time
 import urllib.request
-from pathlib import Path
 
 import pytest
 
+from taskqp.operator.browser import CHROMIUM, launch_chromium
 from taskqp.operator.server import ConsoleServer
 
-CHROMIUM = Path("/usr/bin/chromium")
-ARGS = ["--no-sandbox", "--use-gl=swiftshader", "--enable-unsafe-swiftshader"]
 WAIT_MS = 10_000
 
 
 def _require_browser():
-    if not CHROMIUM.exists() and shutil.which("chromium") is None:
-        pytest.fail("headless Chromium is missing: run `apt-get install -y chromium` (as root; .ci/run does)")
+    if not CHROMIUM.exists():
+        pytest.fail(
+            f"headless Chromium is missing at {CHROMIUM}: run `apt-get install -y chromium` (as root; .ci/run does)"
+        )
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
@@ -40,7 +39,7 @@ def server():
 def browser():
     sync_playwright = _require_browser()
     with sync_playwright() as p:
-        chromium = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        chromium = launch_chromium(p)
         yield chromium
         chromium.close()
 
