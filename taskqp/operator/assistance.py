@@ -30,7 +30,14 @@ import taskqp
 from robots.validation import as_vector
 from taskqp.errors import TaskqpError
 from taskqp.operator.scenario import Scenario, default_scenario, vehicle_only
-from taskqp.operator.sensors import Altimeter, Camera, DepthMeter, PlanarLaserScanner
+from taskqp.operator.sensors import (
+    Altimeter,
+    AltimeterReading,
+    Camera,
+    DepthMeter,
+    LaserScan,
+    PlanarLaserScanner,
+)
 from taskqp.operator.telemetry import SpinCounter, TaskClock
 from tasks import (
     COMMAND_FRAMES,
@@ -166,8 +173,8 @@ class AssistiveFramework:
         self.parameters = {name: p.default for name, p in PARAMETERS.items()}
         self.spins = SpinCounter(float(self.scenario.start_rpy[2]))
         self.clock = TaskClock()
-        self.scan = None
-        self.altitude_reading = None
+        self.scan: LaserScan | None = None
+        self.altitude_reading: AltimeterReading | None = None
         self.depth = float(self.scenario.start_position[2])
         self.frame = "body"
         self.requested: set[str] = set()
@@ -341,14 +348,15 @@ class AssistiveFramework:
     def sense(self, state) -> None:
         """Read every sensor at ``state`` and feed the tasks (laser -> obstacle, altimeter -> altitude)."""
         sc = self.scenario
-        self.scan = self.scanner.scan(state, sc.obstacles, [sc.panel])
-        nearest = self.scan.nearest
+        scan = self.scanner.scan(state, sc.obstacles, [sc.panel])
+        nearest = scan.nearest
         if nearest is None:
             self._laser_point = state.position + state.R_IB[:, 0] * 1e3
         else:
-            self._laser_point = self.scan.hits[nearest].copy()
-        self.altitude_reading = self.altimeter.measure(state, sc.seabed, [sc.panel], sc.obstacles)
-        altitude = self.altitude_reading.altitude
+            self._laser_point = scan.hits[nearest].copy()
+        reading = self.altimeter.measure(state, sc.seabed, [sc.panel], sc.obstacles)
+        self.scan, self.altitude_reading = scan, reading
+        altitude = reading.altitude
         if not math.isfinite(altitude):
             altitude = self.altimeter.max_range
         self._sensed_seabed.measured_depth = float(state.position[2]) + altitude

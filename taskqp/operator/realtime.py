@@ -129,6 +129,8 @@ class ConsoleSession:
         with self.lock:
             if kind == "toggle":
                 on = message.get("on")
+                if not isinstance(on, bool):
+                    raise TaskqpError(f"toggle: 'on' must be true or false, got {on!r}")
                 return "; ".join(fw.toggle(str(message.get("task")), on))
             if kind == "param":
                 return fw.set_parameter(str(message.get("name")), message.get("value"))
@@ -204,6 +206,8 @@ class ConsoleSession:
     def _telemetry(self, state, report) -> dict:
         fw = self.framework
         scan, alt = fw.scan, fw.altitude_reading
+        if scan is None or alt is None:
+            raise TaskqpError("telemetry needs a sensing step first (AssistiveFramework.step)")
         eye, R = fw.camera.pose(state)
         times = np.asarray(self.step_times)[-1000:] if self.step_times else np.zeros(1)
         enabled = {key: fw.enabled(key) for key in TOGGLES}

@@ -115,9 +115,9 @@ class ConsoleServer:
         await self._runner.setup()
         site = web.TCPSite(self._runner, self.host, self.port)
         await site.start()
-        server = site._server  # the bound socket tells the real port when 0 was asked
-        if server is not None and server.sockets:
-            self.port = server.sockets[0].getsockname()[1]
+        addresses = self._runner.addresses  # the bound socket tells the real port when 0 was asked
+        if addresses:
+            self.port = int(addresses[0][1])
 
     async def _shutdown(self) -> None:
         for client in list(self.clients):
@@ -126,7 +126,7 @@ class ConsoleServer:
             await self._runner.cleanup()
 
     # ------------------------------------------------------------------ handlers
-    async def _index(self, _request: web.Request) -> web.Response:
+    async def _index(self, _request: web.Request) -> web.StreamResponse:
         return web.FileResponse(web_dir() / "index.html")
 
     async def _state(self, _request: web.Request) -> web.Response:

@@ -66,6 +66,8 @@ class VehicleSimulator:
             self.twist = zeta_d.copy()
             return self.state
         x = self._x
+        if x is None:
+            raise TaskqpError("the dynamic state is missing: switch with set_mode('dynamic')")
         R = self.state.R_IB
         reference = np.concatenate((x[0:3], x[3:7], R @ zeta_d[:3], R @ zeta_d[3:6]))
         x, _ = self.loop.step(x, reference, self.current)

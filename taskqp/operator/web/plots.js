@@ -7,7 +7,7 @@ class TaskPlot {
     this.key = key; this.title = title; this.unit = unit;
     this.window = options.window || 60;
     this.canvas = document.createElement("canvas");
-    this.canvas.width = options.width || 300; this.canvas.height = options.height || 68;
+    this.canvas.width = options.width || 440; this.canvas.height = options.height || 68;
     this.canvas.id = `plot-${key}`;
     parent.appendChild(this.canvas);
     this.t = []; this.values = []; this.enabled = []; this.thresholds = [];
