@@ -243,44 +243,42 @@ def summarise(run: dict) -> dict:
     }
 
 
+#: Figure file -> (title, panels as (PLOTS key, label, unit)), as Fig. 4.19-4.21.
+FIGURES = {
+    "fig_4_19_equality_errors.png": (
+        "Equality-based task errors (cf. Fig. 4.19); green: enabled, pink: disabled",
+        [
+            ("attitude", "attitude error", "rad"),
+            ("heading", "heading error", "rad"),
+            ("field_of_view", "field-of-view error", "rad"),
+        ],
+    ),
+    "fig_4_20_altitude_depth_command.png": (
+        "Altitude and depth errors, pilot-command override (cf. Fig. 4.20)",
+        [
+            ("auto_altitude", "altitude error", "m"),
+            ("auto_depth", "depth error", "m"),
+            ("command", "pilot command override |J zeta - u|", "m/s, rad/s"),
+        ],
+    ),
+    "fig_4_21_set_based.png": (
+        "Set-based task values, activation thresholds in black (cf. Fig. 4.21)",
+        [
+            ("obstacle_avoidance", "obstacle distance", "m"),
+            ("minimum_altitude", "altitude", "m"),
+            ("pitch_limit", "pitch", "rad"),
+            ("roll_limit", "roll", "rad"),
+        ],
+    ),
+}
+
+
 def run(ctx: RunContext) -> dict:
     duration = min(float(ctx.options["duration"]), DURATION)
     flight = fly(duration, mode=ctx.options["mode"])
     out = ctx.out_dir
-    figures = [
-        _figure(
-            flight,
-            [
-                ("attitude", "attitude error", "rad"),
-                ("heading", "heading error", "rad"),
-                ("field_of_view", "field-of-view error", "rad"),
-            ],
-            out / "fig_4_19_equality_errors.png",
-            "Equality-based task errors (cf. Fig. 4.19); green: enabled, pink: disabled",
-        ),
-        _figure(
-            flight,
-            [
-                ("auto_altitude", "altitude error", "m"),
-                ("auto_depth", "depth error", "m"),
-                ("command", "pilot command override |J zeta - u|", "m/s, rad/s"),
-            ],
-            out / "fig_4_20_altitude_depth_command.png",
-            "Altitude and depth errors, pilot-command override (cf. Fig. 4.20)",
-        ),
-        _figure(
-            flight,
-            [
-                ("obstacle_avoidance", "obstacle distance", "m"),
-                ("minimum_altitude", "altitude", "m"),
-                ("pitch_limit", "pitch", "rad"),
-                ("roll_limit", "roll", "rad"),
-            ],
-            out / "fig_4_21_set_based.png",
-            "Set-based task values, activation thresholds in black (cf. Fig. 4.21)",
-        ),
-        _profile(flight, out / "fig_4_14_depth_altitude_profile.png"),
-    ]
+    figures = [_figure(flight, panels, out / name, title) for name, (title, panels) in FIGURES.items()]
+    figures.append(_profile(flight, out / "fig_4_14_depth_altitude_profile.png"))
     summary = summarise(flight)
     summary["figures"] = [p.name for p in figures]
     return summary

@@ -397,6 +397,7 @@ class AssistiveFramework:
         active = {name for name, _ in report.active}
         enabled = [t_.name for level in self.hierarchy.enabled_levels() for t_ in level]
         self.clock.tick(dt, enabled, active)
+        self._t = t + dt  # requests until the next step are stamped with its time
         return report
 
     def _note(self, message: str, t: float | None = None) -> str:
