@@ -111,7 +111,9 @@ function onTelemetry(msg) {
     row("active set-based", msg.active.join(", ") || "none") +
     row("step time", `median ${msg.stats.median_ms.toFixed(2)} ms, p99 ${msg.stats.p99_ms.toFixed(2)} ms / 10 ms`) +
     (msg.failure ? row("failure", msg.failure) : "");
-  $("events").textContent = msg.events.join("\n");
+  const events = $("events");
+  events.textContent = msg.events.join("\n");
+  events.scrollTop = events.scrollHeight;
   for (const [, key] of PLOT_SPEC) plots[key].push(msg.t, msg.plots[key], !!msg.enabled[key], msg.thresholds[key]);
   // draw at most DRAW_RATE times a second, leaving the CPU to the simulation on small machines
   const now = performance.now();
