@@ -2,11 +2,14 @@
 
 The pilot's run replayed without a browser, through the same requests the console page sends
 (toggle, param, command, frame): rotations against the roll/pitch limits with the vehicle
-still, one turn to the right; attitude on to level it; field of view towards the panel
+still; attitude on to level it; one turn to the right; field of view towards the panel
 (attitude off by the exclusion rule) with obstacle avoidance; auto-altitude at 2 m, then
-auto-depth at 100 m and the minimum altitude at 5 m; the pilot flies north over the mound,
-where auto-depth hands over to auto-altitude and back (Fig. 4.14), up to the panel; the turn
-is compensated by one to the left; finally auto-heading. Writes the task-error and task-value
+auto-depth at 100 m (auto-altitude off by the rule) and the minimum altitude at 5 m; the pilot
+flies north over the mound, where auto-depth hands over to auto-altitude and back (Fig. 4.14),
+past a buoy that the laser-fed obstacle avoidance keeps away, to the panel, reached above its
+top (the altimeter sees it: the minimum altitude's activation threshold is passed for a few
+seconds, as in the thesis' pass over the panel); attitude on again (field of view off), the
+turn compensated by one to the left, on past the panel; finally auto-heading. Writes the task-error and task-value
 figures with enabled (green) / disabled (pink) shading and activation thresholds, a depth
 profile over the seabed, and the summary: limits respected, minimum altitude vs its physical
 threshold, spins at the end, time in each task, the automatic switches.
@@ -59,7 +62,7 @@ SCRIPT: list[tuple[float, dict]] = [
     (163.0, {"type": "toggle", "task": "attitude", "on": True}),  # level again: field of view off
     (165.0, _cmd(0, 0, 0, 0, 0, -SPIN_RATE, frame="body")),  # compensate the turn: one to the left
     (175.0, _cmd(0, 0, 0, 0, 0, 0)),
-    (176.0, _cmd(0.4, 0, 0, 0, 0, 0, frame="inertial")),  # on purpose over the panel (§4.3.3)
+    (176.0, _cmd(0.4, 0, 0, 0, 0, 0, frame="inertial")),  # on, past the panel
     (190.0, _cmd(0, 0, 0, 0, 0, 0)),
     (191.0, {"type": "heading_here"}),  # auto-heading on, holding the current heading, level pitch
 ]
