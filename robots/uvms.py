@@ -204,6 +204,70 @@ class UVMS:
         """3 x nv linear-velocity Jacobian of a point fixed on ``frame``."""
         return self.frame_jacobian(state, frame, point)[:3]
 
+    def points_kinematics(
+        self,
+        state: State,
+        frames: Sequence[str],
+        offsets: Sequence[np.ndarray | Sequence[float] | None] | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and linear Jacobians of many points, each fixed on a frame, in one call.
+
+        One forward-kinematics pass (cached for the last state), then per point p = p_F + R_F o
+        and J = J_pos,F - S(R_F o) J_or,F (Eq. 2.33-2.35, inertial-frame aligned).
+
+        Args:
+            state: the robot state.
+            frames: k frame names, one per point.
+            offsets: k offsets [m] in each frame's own coordinates (None entries, or None for
+                all: the frame origin).
+
+        Returns:
+            (positions, jacobians): (k, 3) inertial positions [m] and (k, 3, nv) Jacobians
+            mapping zeta [m/s, rad/s] to the points' inertial velocities [m/s].
+        """
+        if offsets is not None and len(offsets) != len(frames):
+            raise TaskqpError(f"offsets must have one entry per frame ({len(frames)}), got {len(offsets)}")
+        frame_ids = [self.frame_id(frame) for frame in frames]
+        vectors = [
+            None if o is None else as_vector(o, 3, "offset") for o in (offsets or [None] * len(frames))
+        ]
+        positions = np.empty((len(frame_ids), 3))
+        jacobians = np.empty((len(frame_ids), 3, self.nv))
+        self.fill_points_kinematics(state, frame_ids, vectors, positions, jacobians)
+        return positions, jacobians
+
+    def fill_points_kinematics(
+        self,
+        state: State,
+        frame_ids: Sequence[int],
+        offsets: Sequence[np.ndarray | None],
+        positions: np.ndarray,
+        jacobians: np.ndarray,
+    ) -> None:
+        """:meth:`points_kinematics` into preallocated arrays, for callers that validated the
+        frame ids (:meth:`frame_id`) and the float offsets [m] once (the per-step hot path).
+
+        Args:
+            state: the robot state.
+            frame_ids: k frame ids.
+            offsets: k offsets [m] (float64 3-vectors) or None.
+            positions: (k, 3) output [m].
+            jacobians: (k, 3, nv) output.
+        """
+        if state is not self._cached_state:
+            self._update(state)
+        model, data, oMf = self.model, self.data, self._oMf
+        for i, (frame_id, offset) in enumerate(zip(frame_ids, offsets)):
+            placement = oMf[frame_id]
+            J = pin.getFrameJacobian(model, data, frame_id, _LWA)
+            if offset is None:
+                positions[i] = placement.translation
+                jacobians[i] = J[:3]
+            else:
+                offset_I = placement.rotation @ offset
+                positions[i] = placement.translation + offset_I
+                jacobians[i] = J[:3] - skew(offset_I) @ J[3:]
+
     def arm_jacobian(self, state: State, frame: str = "ee") -> np.ndarray:
         """6 x n arm-only Jacobian [J_pos,arm; J_or,arm] (Eq. 4.35), inertial-frame aligned."""
         return self.frame_jacobian(state, frame)[:, self.arm_slice]

@@ -6,7 +6,7 @@ thresholds of Fig. 4.1, Eq. 4.1). Nothing here imports a solver.
 
 from tasks.base import EqualityTask, SetBasedTask, Side, Task, Thresholds
 from tasks.commands import COMMAND_FRAMES, VehicleVelocity
-from tasks.distance import ObstacleDistance, SelfHit, VirtualWall, self_hits
+from tasks.distance import ObstacleDistance, SelfHit, VirtualWall, distance_thresholds, self_hits
 from tasks.end_effector import (
     EndEffectorOrientation,
     EndEffectorPose,
@@ -19,8 +19,10 @@ from tasks.field_of_view import FieldOfView, FieldOfViewCone
 from tasks.geometry import FALLBACK_DIRECTION, INERTIAL, Obstacle
 from tasks.joints import JointLimit, joint_limits
 from tasks.manipulability import ManipulabilityGradient, ManipulabilityLimit
+from tasks.points import PointKinematics, RobotPoint, WatchedPoint
 from tasks.references import Constant, Reference
 from tasks.seabed import Altitude, FlatSeabed, HeightMap, MinimumAltitude, Seabed
+from tasks.shapes import Box, Plane, Shape, Solid, Sphere
 from tasks.vehicle import (
     PitchLimit,
     RollLimit,
@@ -39,6 +41,7 @@ __all__ = [
     "FALLBACK_DIRECTION",
     "INERTIAL",
     "Altitude",
+    "Box",
     "Constant",
     "EndEffectorOrientation",
     "EndEffectorPose",
@@ -58,12 +61,18 @@ __all__ = [
     "Obstacle",
     "ObstacleDistance",
     "PitchLimit",
+    "Plane",
+    "PointKinematics",
     "Reference",
+    "RobotPoint",
     "RollLimit",
     "Seabed",
     "SelfHit",
     "SetBasedTask",
+    "Shape",
     "Side",
+    "Solid",
+    "Sphere",
     "Task",
     "Thresholds",
     "VehicleAngleLimit",
@@ -75,7 +84,9 @@ __all__ = [
     "VehiclePosition",
     "VehicleVelocity",
     "VirtualWall",
+    "WatchedPoint",
     "YawLimit",
+    "distance_thresholds",
     "joint_limits",
     "self_hits",
 ]

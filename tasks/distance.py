@@ -1,8 +1,9 @@
-"""Distance tasks, set-based, m = 1: obstacles (Eq. 4.29-4.30), self-hits (§5.2), virtual walls (Eq. 4.36-4.39).
+"""Distance tasks, set-based, m = 1: obstacles of any shape (Eq. 4.29-4.30), self-hits (§5.2),
+virtual walls (Eq. 4.36-4.39).
 
 A robot point is a frame name ("ee", "jointN" for the N-th joint's axis origin, "linkN",
-"base", "vehicle") and an optional offset ``point`` in that frame's coordinates, so any point
-of the structure can be watched (end-effector, wrist, elbow, vehicle centre, ...).
+"base", "vehicle") and an optional offset ``point`` in that frame's coordinates, or a
+:class:`tasks.points.WatchedPoint` whose kinematics many tasks share (the planner's §5.2 suite).
 The physical threshold defaults to 0 (contact) and the activation threshold sits
 ``activation_margin`` beyond the minimum; for full control assign ``task.thresholds``.
 
@@ -13,11 +14,11 @@ direction is :data:`tasks.geometry.FALLBACK_DIRECTION` (NED up): the value is st
 
 from __future__ import annotations
 
-import math
+from collections.abc import Callable
 
 import numpy as np
 
-from robots import UVMS
+from robots import UVMS, State
 from robots.errors import TaskqpError
 from robots.validation import as_vector
 from tasks.base import SetBasedTask, Thresholds
@@ -30,95 +31,136 @@ from tasks.geometry import (
     relative_position_jacobian,
     unit_direction,
 )
+from tasks.points import WatchedPoint, single_point
+from tasks.shapes import Box, Plane, Shape, ShapeLookup, Sphere
 
 #: Default clearance [m] and activation margin [m] of the distance tasks.
 DEFAULT_CLEARANCE = 0.1
 DEFAULT_DISTANCE_ACTIVATION_MARGIN = 0.05
 
+#: Shapes that are immutable snapshots: a task may reuse its evaluation for the same state.
+_SNAPSHOTS = (Sphere, Box, Plane)
 
-def _optional_point(point, name: str) -> np.ndarray | None:
-    return None if point is None else as_vector(point, 3, name)
 
+def distance_thresholds(minimum: float, activation_margin: float, physical: float) -> Thresholds:
+    """Lower-bound thresholds of a distance: physical <= minimum <= minimum + activation_margin.
 
-def _minimum_thresholds(minimum: float, activation_margin: float, physical: float) -> Thresholds:
+    Args:
+        minimum: the safety threshold [m].
+        activation_margin: activation threshold beyond the safety one [m].
+        physical: the physical (contact) threshold [m].
+
+    Returns:
+        The :class:`tasks.Thresholds` (Fig. 4.1).
+    """
     return Thresholds.from_safety(lower=minimum, activation_margin=activation_margin, lower_physical=physical)
 
 
-class _Clearance(SetBasedTask):
-    """sigma = ||d|| - radius for a difference vector d(state) with Jacobian J_d: J = u^T J_d,
-    u = d / ||d|| (the fallback direction where d = 0)."""
-
-    radius = 0.0
-
-    def _difference(self, state) -> np.ndarray:
-        """d: the vector whose length is measured."""
-        raise NotImplementedError
-
-    def _difference_jacobian(self, state) -> np.ndarray:
-        """J_d: the 3 x nv Jacobian of d."""
-        raise NotImplementedError
-
-    def value(self, state) -> np.ndarray:
-        d = self._difference(state)
-        return np.array([math.sqrt(d @ d) - self.radius])
-
-    def jacobian(self, state) -> np.ndarray:
-        u, _ = unit_direction(self._difference(state))
-        return (u @ self._difference_jacobian(state))[None, :]
+def _watched(robot: UVMS, frame: str | WatchedPoint, point, argument: str) -> WatchedPoint:
+    if isinstance(frame, WatchedPoint):
+        if point is not None:
+            raise TaskqpError(f"{argument}: a watched point carries its own offset; give no point")
+        if frame.kinematics.robot is not robot:
+            raise TaskqpError(f"{argument}: the watched point belongs to another robot")
+        return frame
+    return single_point(robot, frame, point)
 
 
-class ObstacleDistance(_Clearance):
-    """Clearance [m] between a robot point and a spherical obstacle, set-based, m = 1.
+class ObstacleDistance(SetBasedTask):
+    """Clearance [m] between a robot point and an obstacle of any shape, set-based, m = 1.
 
-    sigma = ||p - c|| - r (Eq. 4.29 minus the radius), J = u^T J_pos with u = (p - c)/||p - c||
-    (Eq. 4.30). ``obstacle`` is an :class:`tasks.Obstacle` (its centre and radius are read at
-    every evaluation, so it may move) or a fixed centre (a 3-vector; radius 0). ``minimum`` is
-    the safety threshold. At the centre itself u is the fallback direction (module doc).
+    sigma = the shape's signed clearance at p (for a sphere ||p - c|| - r, Eq. 4.29 minus the
+    radius), J = g^T J_pos with g its unit gradient (Eq. 4.30; for a plane n, Eq. 4.39).
+    ``obstacle`` is a :class:`tasks.Obstacle` (a sphere whose centre and radius are read at every
+    evaluation, so it may move), a fixed centre (a 3-vector; radius 0), a
+    :class:`tasks.shapes.Sphere`, :class:`~tasks.shapes.Box` or :class:`~tasks.shapes.Plane`, or,
+    with ``scene``, the name of an obstacle looked up in ``scene.obstacle(name)`` at every
+    evaluation (NaN value and zero Jacobian while it is absent: not perceived yet).
+    ``minimum`` is the safety threshold. At a sphere's centre g is the fallback direction.
     """
 
     def __init__(
         self,
         robot: UVMS,
         obstacle,
-        frame: str = "ee",
+        frame: str | WatchedPoint = "ee",
         *,
         point=None,
+        scene: ShapeLookup | None = None,
         minimum: float = DEFAULT_CLEARANCE,
         activation_margin: float = DEFAULT_DISTANCE_ACTIVATION_MARGIN,
         physical: float = 0.0,
         gain: float = 1.0,
         name: str | None = None,
     ) -> None:
-        robot.frame_id(frame)
-        self.obstacle = obstacle if isinstance(obstacle, Obstacle) else Obstacle(obstacle)
-        self.frame = frame
-        self.point = _optional_point(point, "point")
-        name = name or f"{frame}_{self.obstacle.name}_distance"
-        super().__init__(robot, name, _minimum_thresholds(minimum, activation_margin, physical), gain)
+        self.watched = _watched(robot, frame, point, "obstacle distance")
+        self.frame = self.watched.frame
+        self.point = self.watched.offset
+        self._source: Callable[[], Shape | None]
+        if scene is not None:
+            if not isinstance(obstacle, str):
+                raise TaskqpError(f"with a scene, obstacle must be an obstacle's name, got {obstacle!r}")
+            label, lookup = obstacle, scene.obstacle
+            self._source = lambda: lookup(label)
+            self._cacheable = True
+        else:
+            shape = obstacle if isinstance(obstacle, (Obstacle, *_SNAPSHOTS)) else Obstacle(obstacle)
+            label = shape.name
+            self._source = lambda: shape
+            self._cacheable = isinstance(shape, _SNAPSHOTS)
+        self._state: State | None = None
+        self._shape: Shape | None = None
+        self._value = np.zeros(1)
+        self._jacobian = np.zeros((1, robot.nv))
+        name = name or f"{self.watched.name}_{label}_distance"
+        super().__init__(robot, name, distance_thresholds(minimum, activation_margin, physical), gain)
+
+    @property
+    def obstacle(self):
+        """The obstacle's current shape (None while a scene does not hold it)."""
+        return self._source()
 
     @property
     def radius(self) -> float:
-        return self.obstacle.radius
+        """The radius [m] of a spherical obstacle (0 for other shapes)."""
+        return float(getattr(self.obstacle, "radius", 0.0))
 
-    def _difference(self, state) -> np.ndarray:
-        return self.robot.point_position(state, self.frame, self.point) - self.obstacle.centre
+    def _evaluate(self, state: State) -> None:
+        shape = self._source()
+        if self._cacheable and state is self._state and shape is self._shape:
+            return
+        p, J = self.watched.evaluate(state)
+        if shape is None:
+            self._value = np.array([np.nan])
+            self._jacobian = np.zeros((1, self.robot.nv))
+        else:
+            value, gradient = shape.clearance_gradient(p)
+            self._value = np.array([value])
+            self._jacobian = (gradient @ J)[None, :]
+        self._state, self._shape = state, shape
 
-    def _difference_jacobian(self, state) -> np.ndarray:
-        return self.robot.point_jacobian(state, self.frame, self.point)
+    def value(self, state) -> np.ndarray:
+        self._evaluate(state)
+        return self._value.copy()
+
+    def jacobian(self, state) -> np.ndarray:
+        self._evaluate(state)
+        return self._jacobian
 
 
-class SelfHit(_Clearance):
+class SelfHit(SetBasedTask):
     """Distance [m] between two points of the robot's own structure, set-based, m = 1 (§5.2, Fig. 5.7).
 
     sigma = ||p_a - p_b||, J = u^T (J_a - J_b) with u = (p_a - p_b)/||p_a - p_b||; e.g.
-    ``SelfHit(robot, "ee", "joint3")``. Coincident points use the fallback direction (module doc).
+    ``SelfHit(robot, "ee", "joint3")``, or two watched points of one
+    :class:`tasks.points.PointKinematics`. Coincident points use the fallback direction.
     """
 
     def __init__(
         self,
         robot: UVMS,
-        frame_a: str = "ee",
-        frame_b: str = "joint3",
+        frame_a: str | WatchedPoint = "ee",
+        frame_b: str | WatchedPoint = "joint3",
         *,
         point_a=None,
         point_b=None,
@@ -128,32 +170,41 @@ class SelfHit(_Clearance):
         gain: float = 1.0,
         name: str | None = None,
     ) -> None:
-        robot.frame_id(frame_a)
-        robot.frame_id(frame_b)
-        self.frame_a, self.frame_b = frame_a, frame_b
-        self.point_a = _optional_point(point_a, "point_a")
-        self.point_b = _optional_point(point_b, "point_b")
+        self.a = _watched(robot, frame_a, point_a, "self-hit")
+        self.b = _watched(robot, frame_b, point_b, "self-hit")
+        self.frame_a, self.frame_b = self.a.frame, self.b.frame
+        self.point_a, self.point_b = self.a.offset, self.b.offset
         same_offset = np.array_equal(
-            np.zeros(3) if point_a is None else self.point_a, np.zeros(3) if point_b is None else self.point_b
+            np.zeros(3) if self.point_a is None else self.point_a,
+            np.zeros(3) if self.point_b is None else self.point_b,
         )
-        if frame_a == frame_b and same_offset:
+        if self.frame_a == self.frame_b and same_offset:
             raise TaskqpError(
-                f"self-hit: the two points are the same point of {frame_a!r}; their distance is always 0"
+                f"self-hit: the two points are the same point of {self.frame_a!r}; their distance is always 0"
             )
-        name = name or f"self_hit_{frame_a}_{frame_b}"
-        super().__init__(robot, name, _minimum_thresholds(minimum, activation_margin, physical), gain)
+        self._state: State | None = None
+        self._value = np.zeros(1)
+        self._jacobian = np.zeros((1, robot.nv))
+        name = name or f"self_hit_{self.a.name}_{self.b.name}"
+        super().__init__(robot, name, distance_thresholds(minimum, activation_margin, physical), gain)
 
-    def _difference(self, state) -> np.ndarray:
-        robot = self.robot
-        return robot.point_position(state, self.frame_a, self.point_a) - robot.point_position(
-            state, self.frame_b, self.point_b
-        )
+    def _evaluate(self, state: State) -> None:
+        if state is self._state:
+            return
+        p_a, J_a = self.a.evaluate(state)
+        p_b, J_b = self.b.evaluate(state)
+        u, norm = unit_direction(p_a - p_b)
+        self._value = np.array([norm])
+        self._jacobian = (u @ (J_a - J_b))[None, :]
+        self._state = state
 
-    def _difference_jacobian(self, state) -> np.ndarray:
-        robot = self.robot
-        return robot.point_jacobian(state, self.frame_a, self.point_a) - robot.point_jacobian(
-            state, self.frame_b, self.point_b
-        )
+    def value(self, state) -> np.ndarray:
+        self._evaluate(state)
+        return self._value.copy()
+
+    def jacobian(self, state) -> np.ndarray:
+        self._evaluate(state)
+        return self._jacobian
 
 
 def self_hits(
@@ -179,7 +230,8 @@ class VirtualWall(SetBasedTask):
     The points are in the inertial frame, or fixed on a robot frame given by ``attached_to``
     (e.g. ``"vehicle"``: a wall protecting the vehicle's own hull, as in DexROV, where
     Eq. 4.39 uses the arm-base frame); then J is that of the point's motion relative to it.
-    Collinear points raise a TaskqpError.
+    Collinear points raise a TaskqpError. An inertial wall is also an :class:`ObstacleDistance`
+    from a :class:`tasks.shapes.Plane`; this task adds the attached walls.
     """
 
     def __init__(
@@ -202,9 +254,9 @@ class VirtualWall(SetBasedTask):
         name = name or f"{frame}_virtual_wall"
         self.normal, self.origin = plane_normal(p1, p2, p3, name)
         self.frame = frame
-        self.point = _optional_point(point, "point")
+        self.point = None if point is None else as_vector(point, 3, "point")
         self.attached_to = check_reference_frame(robot, attached_to, name)
-        super().__init__(robot, name, _minimum_thresholds(minimum, activation_margin, physical), gain)
+        super().__init__(robot, name, distance_thresholds(minimum, activation_margin, physical), gain)
 
     def value(self, state) -> np.ndarray:
         r = relative_position(self.robot, state, self.frame, self.point, self.attached_to)

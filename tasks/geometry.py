@@ -59,6 +59,16 @@ class Obstacle:
         """Set a new centre: a 3-vector, or a zero-argument callable read at every evaluation."""
         self._source = point_source(centre, f"{self.name} centre")
 
+    def clearance(self, points: np.ndarray) -> np.ndarray:
+        """Signed distances [m] of the rows of ``points`` (N, 3) [m] from the surface, (N,)."""
+        return np.linalg.norm(points - self.centre, axis=1) - self.radius
+
+    def clearance_gradient(self, p: np.ndarray) -> tuple[float, np.ndarray]:
+        """(||p - c|| - r [m], unit gradient) at one point ``p`` [m] (Eq. 4.29-4.30); at the
+        centre the gradient is :data:`FALLBACK_DIRECTION`."""
+        u, norm = unit_direction(p - self.centre)
+        return norm - self.radius, u
+
     def __repr__(self) -> str:
         return f"Obstacle({self.name!r}, centre={self.centre.tolist()}, radius={self.radius})"
 

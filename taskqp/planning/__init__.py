@@ -6,7 +6,8 @@ Modules: :mod:`~taskqp.planning.scene` (obstacles, walls, workspace), :mod:`~.pe
 (scripted obstacle poses), :mod:`~.suite` (the §5.2 task list as a hierarchy),
 :mod:`~.cartesian` (motion planner), :mod:`~.trajectory` (time law), :mod:`~.ik_check`,
 :mod:`~.global_planner`, :mod:`~.replanning` (Algorithm 2), :mod:`~.background` (its
-process), :mod:`~.local_loop` (the 100 Hz loop), :mod:`~.evaluation` (independent checks).
+process), :mod:`~.local_loop` (the 100 Hz loop), :mod:`~.margins` (independent checks). The
+distance tasks and shapes live in :mod:`tasks.distance` and :mod:`tasks.shapes`.
 """
 
 from taskqp.planning.background import BackgroundPlanner
@@ -37,15 +38,7 @@ from taskqp.planning.replanning import (
     Violation,
     find_violation,
 )
-from taskqp.planning.scene import Box, Plane, Scene, Sphere, Workspace, densify
-from taskqp.planning.scene_tasks import (
-    ObstacleClearance,
-    PointKinematics,
-    RobotPoint,
-    SceneView,
-    SelfClearance,
-    WallClearance,
-)
+from taskqp.planning.scene import Box, Plane, Scene, SceneView, Solid, Sphere, Workspace, densify
 from taskqp.planning.suite import JACO2_POINTS, SUITES, Limits, SuiteTasks, TaskSuite, build_suite
 from taskqp.planning.trajectory import Trajectory, TrapezoidalProfile, time_parametrise
 
@@ -68,21 +61,18 @@ __all__ = [
     "Limits",
     "LoopConfig",
     "Observation",
-    "ObstacleClearance",
     "ObstacleTrack",
     "PlanResult",
     "Plane",
     "PlannerConfig",
-    "PointKinematics",
     "ReplanConfig",
     "Replanner",
     "Reply",
-    "RobotPoint",
     "RunResult",
     "Scene",
     "SceneView",
     "ScriptedPerception",
-    "SelfClearance",
+    "Solid",
     "Sphere",
     "SuiteTasks",
     "TaskSuite",
@@ -90,7 +80,6 @@ __all__ = [
     "TrajectorySwitch",
     "TrapezoidalProfile",
     "Violation",
-    "WallClearance",
     "Workspace",
     "build_suite",
     "densify",

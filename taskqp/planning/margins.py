@@ -9,9 +9,9 @@ import numpy as np
 
 from robots import UVMS
 from taskqp.planning.perception import ScriptedPerception
-from taskqp.planning.scene_tasks import PointKinematics, RobotPoint
 from taskqp.planning.suite import SuiteTasks
 from taskqp.simulation import SimulationLog
+from tasks.points import PointKinematics, RobotPoint
 
 #: Depth past a safety threshold still counted as "at" it [m or rad] (first-order tracking).
 SAFETY_TOLERANCE = 0.005

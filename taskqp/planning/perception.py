@@ -14,7 +14,7 @@ import numpy as np
 
 from robots.validation import as_vector
 from taskqp.errors import TaskqpError
-from taskqp.planning.scene import Obstacle, Scene
+from taskqp.planning.scene import Scene, Solid
 
 
 @dataclass(frozen=True)
@@ -23,7 +23,7 @@ class ObstacleTrack:
     ``keyframes[i][1]``, linear in between, constant before the first and after the last;
     ``appears_at`` [s] is when perception first sees it. No keyframes: it stays where it is."""
 
-    obstacle: Obstacle
+    obstacle: Solid
     keyframes: tuple[tuple[float, tuple[float, float, float]], ...] = ()
     appears_at: float = 0.0
 

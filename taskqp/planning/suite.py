@@ -23,17 +23,10 @@ import numpy as np
 from robots import UVMS
 from taskqp.errors import TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
-from taskqp.planning.scene import Box, Scene, Sphere
-from taskqp.planning.scene_tasks import (
-    ObstacleClearance,
-    PointKinematics,
-    RobotPoint,
-    SceneView,
-    SelfClearance,
-    WallClearance,
-    distance_thresholds,
-)
-from tasks import EndEffectorPosition, joint_limits
+from taskqp.planning.scene import Scene, SceneView
+from tasks import EndEffectorPosition, ObstacleDistance, SelfHit, joint_limits
+from tasks.points import PointKinematics, RobotPoint
+from tasks.shapes import Box, Sphere
 
 JACO2_POINTS = (
     RobotPoint("ee", "ee"),
@@ -54,8 +47,14 @@ class Limits:
     physical: float
     gain: float = 1.0
 
-    def thresholds(self):
-        return distance_thresholds(self.safety, self.activation_margin, self.physical)
+    def options(self) -> dict:
+        """Keyword arguments of the distance tasks (:class:`tasks.ObstacleDistance`, ...)."""
+        return {
+            "minimum": self.safety,
+            "activation_margin": self.activation_margin,
+            "physical": self.physical,
+            "gain": self.gain,
+        }
 
 
 @dataclass(frozen=True)
@@ -123,7 +122,7 @@ class SuiteTasks:
         self._obstacle_rows = np.array([index[p] for p, _ in self.obstacle], dtype=int)
         self._wall_rows = np.array([index[p] for p, _ in self.wall], dtype=int)
         self._wall_normals = np.array(
-            [np.concatenate((t.wall.point, t.wall.normal)) for t in self.wall.values()]
+            [np.concatenate((t.obstacle.point, t.obstacle.normal)) for t in self.wall.values()]
         ).reshape(-1, 6)
         self._pairs = np.array([(index[a], index[b]) for a, b in self.self_hit], dtype=int).reshape(-1, 2)
         self._joint_index = np.array([task.joint for task in self.joints], dtype=int)
@@ -216,18 +215,26 @@ def build_suite(robot: UVMS, suite: TaskSuite, scene: Scene, reference, *, obsta
         else []
     )
     ob, wl, sh = suite.obstacle_limits, suite.wall_limits, suite.self_hit_limits
+    watched = {p.name: kinematics.watch(p.name) for p in suite.points}
+
+    def point(name: str):
+        if name not in watched:
+            kinematics.watch(name)  # raises: unknown robot point
+        return watched[name]
+
     obstacle = {
-        (point, name): ObstacleClearance(kinematics, point, view, name, ob.thresholds(), gain=ob.gain)
-        for point in suite.obstacle_points
+        (p, name): ObstacleDistance(robot, name, point(p), scene=view, name=f"{p}_{name}", **ob.options())
+        for p in suite.obstacle_points
         for name in names
     }
     wall = {
-        (point, w.name): WallClearance(kinematics, point, w, wl.thresholds(), gain=wl.gain)
-        for point in suite.wall_points
+        (p, w.name): ObstacleDistance(robot, w, point(p), name=f"{p}_{w.name}", **wl.options())
+        for p in suite.wall_points
         for w in scene.walls
     }
     self_hit = {
-        (a, b): SelfClearance(kinematics, a, b, sh.thresholds(), gain=sh.gain) for a, b in suite.self_hits
+        (a, b): SelfHit(robot, point(a), point(b), name=f"self_hit_{a}_{b}", **sh.options())
+        for a, b in suite.self_hits
     }
     ee = EndEffectorPosition(robot, reference, gain=suite.ee_gain)
     levels = [

@@ -7,6 +7,7 @@ Obstacles and camera targets move between states and stay frozen during each dif
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -31,12 +32,22 @@ class Scene:
         X, Y = np.meshgrid(x, y, indexing="ij")
         self.height_map = tasks.HeightMap(x, y, 3.0 + 0.3 * X - 0.2 * Y + 0.2 * np.sin(2.0 * X) * np.cos(Y))
         self.flat = tasks.FlatSeabed(4.0)
+        self.perceived = {"ball": tasks.Sphere("ball", [0.4, -0.3, 0.6], 0.1)}
+        # the perceived scene a task looks obstacles up in (a new snapshot at each move)
+        self.view = SimpleNamespace(obstacle=self.perceived.get)
 
     def move(self, rng: np.random.Generator) -> None:
         """Move the obstacles and the camera target (then frozen while differencing)."""
         self.obstacle.move_to(rng.uniform(-2.0, 2.0, 3))
         self._tracked = rng.uniform(-2.0, 2.0, 3)
         self.target[:] = rng.uniform(-3.0, 3.0, 3)
+        self.perceived["ball"] = self.perceived["ball"].moved_to(rng.uniform(-2.0, 2.0, 3))
+
+
+def _watched(robot, name: str) -> tasks.WatchedPoint:
+    """A watched point of one shared PointKinematics (the planner's wrist and upper-arm points)."""
+    points = (tasks.RobotPoint("wrist", "joint6"), tasks.RobotPoint("joint3", "joint3", (0.0, 0.0, -0.205)))
+    return tasks.PointKinematics(robot, points).watch(name)
 
 
 def _moving_frame(robot) -> str:
@@ -110,12 +121,36 @@ CASES = [
         lambda r, s: tasks.ObstacleDistance(r, s.obstacle, "vehicle", minimum=0.5),
         floating_only=True,
     ),
+    Case(
+        "obstacle_box",
+        lambda r, s: tasks.ObstacleDistance(
+            r, tasks.Box("crate", [0.3, 0.2, 0.5], [0.1, 0.15, 0.2]), "joint6"
+        ),
+    ),
+    Case(
+        "obstacle_sphere_shape_point",
+        lambda r, s: tasks.ObstacleDistance(
+            r, tasks.Sphere("ball", [0.2, -0.4, 0.3], 0.1), "link4", point=[0.05, 0.0, 0.1]
+        ),
+    ),
+    Case(
+        "obstacle_plane",
+        lambda r, s: tasks.ObstacleDistance(r, tasks.Plane("slope", [0, 0, 0.2], [0.1, 0.2, 1.0]), "ee"),
+    ),
+    Case(
+        "obstacle_in_scene_watched_point",
+        lambda r, s: tasks.ObstacleDistance(r, "ball", _watched(r, "joint3"), scene=s.view),
+    ),
     Case("virtual_wall", lambda r, s: tasks.VirtualWall(r, [0, 0, 1.0], [1, 0, 1.2], [0, 1, 0.9])),
     Case(
         "virtual_wall_attached",
         lambda r, s: tasks.VirtualWall(
             r, [0, 0, 0.1], [1, 0, 0.1], [0, 1, 0.2], "joint6", attached_to=_moving_frame(r)
         ),
+    ),
+    Case(
+        "self_hit_watched_points",
+        lambda r, s: tasks.SelfHit(r, _watched(r, "wrist"), _watched(r, "joint3")),
     ),
     Case("manipulability_limit", lambda r, s: tasks.ManipulabilityLimit(r, 0.01)),
     Case("manipulability_gradient", lambda r, s: tasks.ManipulabilityGradient(r)),
