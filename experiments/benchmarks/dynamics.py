@@ -12,7 +12,7 @@ import numpy as np
 
 import robots
 from taskqp.control import ClosedLoop
-from taskqp.control.references import Segment, pose_references
+from taskqp.control.references import PoseSegment, pose_references
 from taskqp.control.tuning import adaptive_law
 from taskqp.tools.registry import Benchmark
 from taskqp.tools.timing import summarize, time_calls
@@ -35,7 +35,7 @@ def _loops() -> dict[str, ClosedLoop]:
 
 def run(repeat: int) -> list[dict]:
     samples = max(3, min(int(repeat), 200))
-    refs = pose_references([Segment(BATCH * 0.01, position=(0.5, 0.0, 0.2), rpy=(0.0, 0.0, 0.5))], 0.01)
+    refs = pose_references([PoseSegment(BATCH * 0.01, position=(0.5, 0.0, 0.2), rpy=(0.0, 0.0, 0.5))], 0.01)
     current = np.array([0.2, 0.2, 0.0])
     rows = []
     for label, loop in _loops().items():

@@ -30,7 +30,7 @@ from experiments.dynamic.vehicle_runs import (
 )
 from experiments.plotting import new_figure, save
 from taskqp.control import ClosedLoop
-from taskqp.control.references import Segment, pose_references
+from taskqp.control.references import PoseSegment, pose_references
 from taskqp.control.tuning import adaptive_law, equivalent_pid
 from taskqp.tools.registry import Experiment, RunContext
 
@@ -39,38 +39,38 @@ LEARNING_S = 60.0
 #: errors at or below this are numerically zero (a comparison between them is a tie) [m, -]
 ZERO = 1e-6
 CASES = {
-    "1_station_keeping": [Segment(30.0)],
+    "1_station_keeping": [PoseSegment(30.0)],
     "2_pitch": [
-        Segment(5.0),
-        Segment(10.0, rpy=(0.0, np.pi / 12, 0.0)),
-        Segment(10.0),
-        Segment(10.0, rpy=(0.0, 0.0, 0.0)),
-        Segment(10.0),
+        PoseSegment(5.0),
+        PoseSegment(10.0, rpy=(0.0, np.pi / 12, 0.0)),
+        PoseSegment(10.0),
+        PoseSegment(10.0, rpy=(0.0, 0.0, 0.0)),
+        PoseSegment(10.0),
     ],
     "3_yaw": [
-        Segment(5.0),
-        Segment(15.0, rpy=(0.0, 0.0, np.pi / 2)),
-        Segment(10.0),
-        Segment(15.0, rpy=(0.0, 0.0, 0.0)),
-        Segment(10.0),
+        PoseSegment(5.0),
+        PoseSegment(15.0, rpy=(0.0, 0.0, np.pi / 2)),
+        PoseSegment(10.0),
+        PoseSegment(15.0, rpy=(0.0, 0.0, 0.0)),
+        PoseSegment(10.0),
     ],
     "4_path": [
-        Segment(5.0),
-        Segment(20.0, position=(4.0, 0.0, 0.0)),
-        Segment(10.0, rpy=(0.0, 0.0, np.pi / 2)),
-        Segment(20.0, position=(4.0, 4.0, 0.0)),
-        Segment(10.0, rpy=(0.0, 0.0, np.pi)),
-        Segment(20.0, position=(0.0, 4.0, 0.0)),
-        Segment(10.0, rpy=(0.0, 0.0, -np.pi / 2)),
-        Segment(20.0, position=(0.0, 0.0, 0.0)),
-        Segment(15.0, position=(0.0, 0.0, 2.0)),
-        Segment(10.0),
+        PoseSegment(5.0),
+        PoseSegment(20.0, position=(4.0, 0.0, 0.0)),
+        PoseSegment(10.0, rpy=(0.0, 0.0, np.pi / 2)),
+        PoseSegment(20.0, position=(4.0, 4.0, 0.0)),
+        PoseSegment(10.0, rpy=(0.0, 0.0, np.pi)),
+        PoseSegment(20.0, position=(0.0, 4.0, 0.0)),
+        PoseSegment(10.0, rpy=(0.0, 0.0, -np.pi / 2)),
+        PoseSegment(20.0, position=(0.0, 0.0, 0.0)),
+        PoseSegment(15.0, position=(0.0, 0.0, 2.0)),
+        PoseSegment(10.0),
     ],
 }
 
 
 def _scaled(segments, scale: float):
-    return [Segment(s.duration * scale, s.position, s.rpy) for s in segments]
+    return [PoseSegment(s.duration * scale, s.position, s.rpy) for s in segments]
 
 
 def run(ctx: RunContext) -> dict:
@@ -88,7 +88,7 @@ def run(ctx: RunContext) -> dict:
     total = 2 + len(CASES)
     ctx.progress(0, total, "adaptive-auv")
 
-    learning_refs = pose_references([Segment(LEARNING_S * scale)], DT)
+    learning_refs = pose_references([PoseSegment(LEARNING_S * scale)], DT)
     learned = {
         label: loop.simulate(loop.initial_state(), learning_refs, current, backend=backend)
         for label, loop in loops.items()

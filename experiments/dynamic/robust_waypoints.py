@@ -32,7 +32,7 @@ from experiments.dynamic.vehicle_runs import (
 from experiments.plotting import new_figure, save
 from robots.rotations import euler_rate_matrix_inverse, quaternion_to_rpy
 from robots.vehicle.model import rotation
-from taskqp.control import AdaptiveLaw, ClosedLoop, Trajectory, VelocityPI
+from taskqp.control import AdaptiveLaw, ClosedLoop, ClosedLoopLog, VelocityPI
 from taskqp.tools.registry import Experiment, Option, RunContext
 
 DT = 0.01
@@ -102,7 +102,7 @@ class GoalSeeking:
 
 def drive(
     loop: ClosedLoop, guidance: GoalSeeking, current: np.ndarray, max_seconds: float, backend: str
-) -> tuple[Trajectory, float | None, list[float]]:
+) -> tuple[ClosedLoopLog, float | None, list[float]]:
     """Run through G2..G4 from G1; returns the trajectory, the completion time (None if G4 was
     not reached within max_seconds) and the arrival times."""
     step = loop.step_function(backend)
@@ -124,10 +124,14 @@ def drive(
         X.append(x)
         Y.append(y)
     done = arrivals[-1] if len(arrivals) == len(WAYPOINTS) - 1 else None
-    return Trajectory(np.arange(len(X)) * DT, np.array(X), np.array(Y), loop.n_plant, backend), done, arrivals
+    return (
+        ClosedLoopLog(np.arange(len(X)) * DT, np.array(X), np.array(Y), loop.n_plant, backend),
+        done,
+        arrivals,
+    )
 
 
-def error_integral(traj: Trajectory, t_final: float) -> tuple[float, float]:
+def error_integral(traj: ClosedLoopLog, t_final: float) -> tuple[float, float]:
     """Eq. (3.48) for the linear and angular parts of s, up to t_final [s]."""
     n = min(int(round(t_final / DT)), traj.s.shape[0])
     s = traj.s[:n]

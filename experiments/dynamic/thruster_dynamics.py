@@ -29,7 +29,7 @@ from experiments.dynamic.vehicle_runs import (
 from experiments.plotting import new_figure, save
 from robots.actuation.thrusters import effective_gains, equivalent_gain_matrix
 from taskqp.control import ClosedLoop
-from taskqp.control.references import Segment, pose_references
+from taskqp.control.references import PoseSegment, pose_references
 from taskqp.control.tuning import adaptive_law
 from taskqp.tools.registry import Experiment, Option, RunContext
 
@@ -86,9 +86,9 @@ def run(ctx: RunContext) -> dict:
     names = law.parameter_names
     refs = pose_references(
         [
-            Segment(5.0 * scale),
-            Segment(10.0 * scale, position=(ctx.options["distance"], 0.0, 0.0)),
-            Segment(45.0 * scale),
+            PoseSegment(5.0 * scale),
+            PoseSegment(10.0 * scale, position=(ctx.options["distance"], 0.0, 0.0)),
+            PoseSegment(45.0 * scale),
         ],
         DT,
     )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from taskqp.control import Trajectory
+from taskqp.control import ClosedLoopLog
 from taskqp.tools.registry import Option
 
 #: the sea current of §3.3.1 and §3.4.1 [m/s], inertial NED
@@ -21,12 +21,12 @@ TIME_SCALE_OPTION = Option(
 )
 
 
-def error_norms(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+def error_norms(traj: ClosedLoopLog) -> tuple[np.ndarray, np.ndarray]:
     """||e_position|| [m] and ||eps~|| (quaternion error, ~ half the angle [rad]) per step."""
     return np.linalg.norm(traj.error[:, :3], axis=1), np.linalg.norm(traj.error[:, 3:], axis=1)
 
 
-def error_metrics(traj: Trajectory) -> dict:
+def error_metrics(traj: ClosedLoopLog) -> dict:
     """RMS and peak of the position and orientation error norms of a run."""
     p, o = error_norms(traj)
     return {
@@ -56,7 +56,7 @@ def parameter_dict(names, theta: np.ndarray) -> dict[str, float]:
     return {name: float(value) for name, value in zip(names, theta)}
 
 
-def plot_error_norms(ax_position, ax_orientation, runs: dict[str, Trajectory], title: str) -> None:
+def plot_error_norms(ax_position, ax_orientation, runs: dict[str, ClosedLoopLog], title: str) -> None:
     for label, traj in runs.items():
         p, o = error_norms(traj)
         ax_position.plot(traj.t[1:], p, label=label)
@@ -68,7 +68,7 @@ def plot_error_norms(ax_position, ax_orientation, runs: dict[str, Trajectory], t
     ax_position.legend()
 
 
-def plot_parameters(ax, traj: Trajectory, names, indices, title: str) -> None:
+def plot_parameters(ax, traj: ClosedLoopLog, names, indices, title: str) -> None:
     for i in indices:
         ax.plot(traj.t, traj.law_state[:, i], label=names[i])
     ax.set_title(title)
@@ -78,7 +78,7 @@ def plot_parameters(ax, traj: Trajectory, names, indices, title: str) -> None:
 
 def plot_path(
     ax,
-    runs: dict[str, Trajectory],
+    runs: dict[str, ClosedLoopLog],
     reference_xy: np.ndarray,
     reference_label: str,
     reference_style: str,

@@ -7,7 +7,7 @@
 - :mod:`taskqp.control.references` — trapezoidal velocity profiles for pose references.
 """
 
-from taskqp.control.closed_loop import ClosedLoop, Trajectory
+from taskqp.control.closed_loop import ClosedLoop, ClosedLoopLog
 from taskqp.control.codegen import CompiledFunction, cache_dir, compile_function, find_compiler
 from taskqp.control.laws import PID, AdaptiveLaw, VelocityPI
 from taskqp.control.regressors import regressor, true_parameters
@@ -16,8 +16,8 @@ __all__ = [
     "PID",
     "AdaptiveLaw",
     "ClosedLoop",
+    "ClosedLoopLog",
     "CompiledFunction",
-    "Trajectory",
     "VelocityPI",
     "cache_dir",
     "compile_function",

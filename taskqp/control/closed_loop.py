@@ -33,7 +33,7 @@ def _columns(field: str, start: int, stop: int | None, doc: str) -> property:
 
 
 @dataclass(frozen=True)
-class Trajectory:
+class ClosedLoopLog:
     """States at t = 0, dt, ..., N dt and the per-step log of a :meth:`ClosedLoop.simulate` run."""
 
     t: np.ndarray
@@ -174,7 +174,7 @@ class ClosedLoop:
     # -- simulation ----------------------------------------------------------------------
     def simulate(
         self, x0, references, currents, *, backend: str = "compiled", chunk: int = 500, cache=None
-    ) -> Trajectory:
+    ) -> ClosedLoopLog:
         """Run len(references) samples from x0. ``currents`` is (3,) or (N, 3) [m/s]."""
         x0 = np.asarray(x0, dtype=float)
         if x0.shape != (self.n_states,) or not np.all(np.isfinite(x0)):
@@ -215,4 +215,4 @@ class ClosedLoop:
             raise TaskqpError(
                 f"the closed loop diverged (non-finite state at step {bad}); check gains, dt and limits of {self!r}"
             )
-        return Trajectory(np.arange(steps + 1) * self.dt, X, Y, self.n_plant, used)
+        return ClosedLoopLog(np.arange(steps + 1) * self.dt, X, Y, self.n_plant, used)

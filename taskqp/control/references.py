@@ -1,13 +1,14 @@
 """Pose references with trapezoidal velocity profiles (thesis §3.3.1), as rows for the laws.
 
 A reference row is ``[p_d (3), Q_d (4), v_d^I (3), omega_d^I (3)]`` (see taskqp.control.laws).
-Each :class:`Segment` moves from where the previous one ended to its target in ``duration``
+Each :class:`PoseSegment` moves from where the previous one ended to its target in ``duration``
 seconds along a straight line and a single-axis rotation, with the path parameter following a
 trapezoidal velocity profile (accelerate, cruise, decelerate).
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,7 +25,7 @@ from taskqp.trajectories import trapezoidal_samples
 
 
 @dataclass(frozen=True)
-class Segment:
+class PoseSegment:
     """Go to ``position`` [m] and ``rpy`` [rad] (None: keep) in ``duration`` [s]."""
 
     duration: float
@@ -95,3 +96,16 @@ def attitude_excitation(
         rows[k, 3:7] = rpy_to_quaternion(rpy)
         rows[k, 10:13] = rpy_to_rotation(rpy) @ euler_rate_matrix_inverse(rpy) @ rates
     return rows
+
+
+def __getattr__(name: str):
+    """``Segment``: the deprecated name of :class:`PoseSegment` (one release)."""
+    if name == "Segment":
+        warnings.warn(
+            "taskqp.control.references.Segment is deprecated; use PoseSegment "
+            "(taskqp.trajectories.Segment is the straight-line reference)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return PoseSegment
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

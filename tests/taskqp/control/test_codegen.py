@@ -6,7 +6,7 @@ import pytest
 
 import robots
 from taskqp.control import PID, ClosedLoop, VelocityPI, compile_function, find_compiler
-from taskqp.control.references import Segment, pose_references
+from taskqp.control.references import PoseSegment, pose_references
 from taskqp.control.tuning import adaptive_law
 
 #: parity required between the three implementations over a 3 s closed-loop run
@@ -23,7 +23,7 @@ def cache(tmp_path_factory):
 
 def references() -> np.ndarray:
     """Surge, heave and a yaw turn at once, so that every term of the model is exercised."""
-    return pose_references([Segment(STEPS * 0.01, position=(0.5, 0.2, 0.3), rpy=(0.1, -0.1, 0.6))], 0.01)
+    return pose_references([PoseSegment(STEPS * 0.01, position=(0.5, 0.2, 0.3), rpy=(0.1, -0.1, 0.6))], 0.01)
 
 
 def configurations():

@@ -10,7 +10,7 @@ from robots.rotations import rpy_to_rotation
 from robots.vehicle.hydrodynamics import restoring_force
 from robots.vehicle.model import VehicleModel
 from taskqp.control import PID, AdaptiveLaw, ClosedLoop, VelocityPI, regressor, true_parameters
-from taskqp.control.references import Segment, attitude_excitation, pose_references
+from taskqp.control.references import PoseSegment, attitude_excitation, pose_references
 from taskqp.control.tuning import adaptive_law, equivalent_pd, equivalent_pid
 
 TOL = 1e-9
@@ -23,7 +23,7 @@ def cache(tmp_path_factory):
 
 
 def hold(seconds: float, dt: float = 0.01, position=(0.0, 0.0, 0.0)) -> np.ndarray:
-    return pose_references([Segment(seconds)], dt, position=position)
+    return pose_references([PoseSegment(seconds)], dt, position=position)
 
 
 def test_persistent_regressor_reproduces_restoring_force_and_inertial_disturbance():
