@@ -125,14 +125,14 @@ class Waypoints:
         dwell: float = 0.0,
         accel_fraction: float = 0.2,
     ) -> None:
-        points = [as_vector(p, None, f"waypoint {i}") for i, p in enumerate(points)]
-        if len(points) < 2:
+        vertices = [as_vector(p, None, f"waypoint {i}") for i, p in enumerate(points)]
+        if len(vertices) < 2:
             raise TaskqpError("Waypoints needs at least two points")
         speed = as_scalar(speed, "speed", positive=True)
         dwell = as_scalar(dwell, "dwell", nonnegative=True)
         self.segments: list[Segment] = []
         t = 0.0
-        for a, b in zip(points[:-1], points[1:]):
+        for a, b in zip(vertices[:-1], vertices[1:]):
             length = float(np.linalg.norm(b - a))
             if length == 0.0:
                 continue

@@ -188,7 +188,8 @@ class Thresholds:
     ) -> Thresholds:
         """Thresholds from the safety values, with the activation thresholds ``activation_margin``
         inside them and the physical ones ``physical_margin`` outside, unless given explicitly."""
-        lo = hi = (None, None, None)
+        lo: tuple[float | None, float | None, float | None] = (None, None, None)
+        hi = lo
         if lower is not None:
             lo = (
                 lower - physical_margin if lower_physical is None else lower_physical,
@@ -226,11 +227,19 @@ class Thresholds:
         return side, self.depth_past_safety(value)
 
     def safety(self, side: Side) -> float:
-        """The desired value of an activated task: its safety threshold (Eq. 4.1)."""
-        return self.upper_safety if side is Side.UPPER else self.lower_safety
+        """The desired value of an activated task: its safety threshold (Eq. 4.1).
+
+        Args:
+            side: the crossed side (:meth:`crossed`).
+
+        Returns:
+            The safety threshold of that side; a side without one raises a TaskqpError.
+        """
+        return _on_side(self.upper_safety if side is Side.UPPER else self.lower_safety, side, "safety")
 
     def physical(self, side: Side) -> float:
-        return self.upper_physical if side is Side.UPPER else self.lower_physical
+        """The physical threshold of ``side`` (a side without one raises a TaskqpError)."""
+        return _on_side(self.upper_physical if side is Side.UPPER else self.lower_physical, side, "physical")
 
     def depth_past_safety(self, value: float) -> float:
         """How far ``value`` lies beyond a safety threshold (0 inside the safe set)."""
@@ -249,6 +258,12 @@ def _depth_outside(value: float, lower: float | None, upper: float | None) -> fl
     if lower is not None:
         depth = max(depth, lower - value)
     return depth
+
+
+def _on_side(value: float | None, side: Side, kind: str) -> float:
+    if value is None:
+        raise TaskqpError(f"these thresholds have no {side.value} {kind} threshold")
+    return value
 
 
 class SetBasedTask(Task):

@@ -104,7 +104,7 @@ class ObstacleDistance(SetBasedTask):
             self._source = lambda: lookup(label)
             self._cacheable = True
         else:
-            shape = obstacle if isinstance(obstacle, (Obstacle, *_SNAPSHOTS)) else Obstacle(obstacle)
+            shape: Shape = obstacle if isinstance(obstacle, (Obstacle, *_SNAPSHOTS)) else Obstacle(obstacle)
             label = shape.name
             self._source = lambda: shape
             self._cacheable = isinstance(shape, _SNAPSHOTS)

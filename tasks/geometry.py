@@ -102,7 +102,7 @@ def plane_normal(p1, p2, p3, name: str = "plane") -> tuple[np.ndarray, np.ndarra
     p1, p2, p3 = (as_vector(p, 3, f"{name} point {i}") for i, p in enumerate((p1, p2, p3), start=1))
     normal = np.cross(p2 - p1, p3 - p1)
     norm = float(np.linalg.norm(normal))
-    scale = max(np.linalg.norm(p2 - p1) * np.linalg.norm(p3 - p1), 1e-300)
+    scale = max(float(np.linalg.norm(p2 - p1) * np.linalg.norm(p3 - p1)), 1e-300)
     if norm <= 1e-9 * scale:
         raise TaskqpError(
             f"{name}: the three points are collinear (or coincide), they do not define a plane: {p1}, {p2}, {p3}"

@@ -23,7 +23,8 @@ from tasks.geometry import DIRECTION_TOLERANCE, FALLBACK_DIRECTION
 class Shape(Protocol):
     """What a distance task needs of an obstacle: its name and signed clearances [m]."""
 
-    name: str
+    @property
+    def name(self) -> str: ...
 
     def clearance(self, points: np.ndarray) -> np.ndarray: ...
 

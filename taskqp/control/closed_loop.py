@@ -142,7 +142,7 @@ class ClosedLoop:
         return ca.Function(
             f"taskqp_steps{steps}",
             [x0, refs, currents],
-            accumulated(x0, refs, currents),
+            accumulated.call([x0, refs, currents]),
             ["x0", "references", "currents"],
             ["X", "Y"],
         )

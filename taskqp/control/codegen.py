@@ -80,7 +80,9 @@ def compile_function(
         raise TaskqpError(f"compile_function needs a casadi.Function, got {type(function).__name__}")
     source = c_source(function)
     cc = find_compiler() if compiler == AUTO else compiler
-    digest = hashlib.sha256("\n".join((source, ca.__version__, cc or "vm", *FLAGS)).encode()).hexdigest()[:20]
+    digest = hashlib.sha256(
+        "\n".join((source, ca.CasadiMeta.version(), cc or "vm", *FLAGS)).encode()
+    ).hexdigest()[:20]
     if cc is None:
         if compiler == AUTO:
             log.warning("no C compiler found: %s runs on the CasADi virtual machine", function.name())

@@ -16,6 +16,7 @@ import multiprocessing as mp
 import queue
 import traceback
 from collections.abc import Callable
+from multiprocessing.context import ForkContext, ForkServerContext, SpawnContext
 
 from taskqp.errors import TaskqpError
 from taskqp.planning.global_planner import GlobalPlanner, PlannerConfig
@@ -75,7 +76,11 @@ class BackgroundPlanner:
         context: str = "spawn",
         start_timeout: float = 60.0,
     ) -> None:
-        ctx = mp.get_context(context)
+        ctx = mp.get_context(context) if context in mp.get_all_start_methods() else None
+        if not isinstance(ctx, (SpawnContext, ForkServerContext, ForkContext)):
+            raise TaskqpError(
+                f"context must be a start method, one of {', '.join(mp.get_all_start_methods())}; got {context!r}"
+            )
         self._requests = ctx.Queue()
         self._replies = ctx.Queue()
         args = (

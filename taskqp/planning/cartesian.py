@@ -87,8 +87,8 @@ class _Margins:
 
     ends: tuple[tuple[float, float, float], ...]
     escape: float
-    obstacle: tuple[float, float, float]
-    wall: tuple[float, float, float]
+    obstacle: tuple[float, ...]  # everywhere, then near each end
+    wall: tuple[float, ...]
 
     def at(self, x: float, y: float, z: float) -> tuple[float, float]:
         """(obstacle, wall) margin at one point, in pure Python for OMPL's validity checker."""

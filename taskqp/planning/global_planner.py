@@ -149,7 +149,7 @@ class GlobalPlanner:
                 trajectory.point_names = check.point_names
                 trajectory.info = {
                     "attempts": len(attempts),
-                    "raw_vertices": len(path.raw),
+                    "raw_vertices": 0 if path.raw is None else len(path.raw),
                     "recovered_states": path.recovered,
                     "smoothing_kept": path.smoothing_kept,
                 }
@@ -177,4 +177,4 @@ class GlobalPlanner:
         room = self.config.cartesian.margin + radius
         if np.linalg.norm(position - start) < room or np.linalg.norm(position - goal) < room:
             return None
-        return KeepOut(tuple(float(x) for x in position), radius)
+        return KeepOut((float(position[0]), float(position[1]), float(position[2])), radius)

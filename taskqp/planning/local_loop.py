@@ -144,8 +144,8 @@ class _Driver:
         self.last_request = -np.inf
         self.requests = 0
         self.step_cpu: list[float] = []
-        self._cpu = None
-        self._wall0 = None
+        self._cpu: float | None = None
+        self._wall0: float | None = None
 
     def __call__(self, t: float, state) -> None:
         cpu = time.thread_time()
@@ -199,6 +199,9 @@ class _Driver:
             self._request(t, scene, state)
 
     def _due(self) -> float:
+        """When the outstanding request's reply is due [s]: t_A + Delta_T."""
+        if self.outstanding is None:
+            raise TaskqpError("no outstanding planner request")
         return self.outstanding.t + self.outstanding.delta_t
 
     def _arrive(self, reply: Reply, t: float) -> None:
@@ -219,8 +222,12 @@ class _Driver:
         self.pending = (reply, late)
 
     def _switch(self, t: float) -> None:
+        if self.pending is None:
+            raise TaskqpError("no delivered trajectory to switch to")
         reply, late = self.pending
         trajectory = reply.trajectory
+        if trajectory is None:
+            raise TaskqpError(f"reply {reply.request} ({reply.kind}) carries no trajectory")
         self.switch.current = trajectory
         self.result.trajectories.append(trajectory)
         self.result.handovers.append(
@@ -283,9 +290,9 @@ def run_combined(
     scene0 = perception.scene_at(0.0)
     initial = GlobalPlanner(robot, suite, planner_config).plan(q_start, goal, scene0, seed=seed)
     result = RunResult(initial)
-    if not initial.ok:
-        return result
     trajectory = initial.trajectory
+    if not initial.ok or trajectory is None:
+        return result
     result.trajectories.append(trajectory)
     switch = TrajectorySwitch(trajectory)
     tasks = build_suite(robot, suite, scene0, switch, obstacle_names=perception.all_obstacle_names)
@@ -294,7 +301,7 @@ def run_combined(
     state = robot.state(q=q_start)
     planner = None
     try:
-        if background:
+        if background and robot_factory is not None:  # checked above: background needs it
             planner = BackgroundPlanner(
                 robot_factory,
                 suite,

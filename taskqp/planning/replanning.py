@@ -95,18 +95,17 @@ def find_violation(
 ) -> Violation | None:
     """The first planned time >= ``t_from`` at which a watched point of the planned motion
     (``trajectory.plan_points``) comes closer to an obstacle of ``scene`` than ``minimum[point]``."""
-    if trajectory.plan_points is None or not scene.obstacles:
+    plan_t, plan_points = trajectory.plan_t, trajectory.plan_points
+    if plan_t is None or plan_points is None or not scene.obstacles:
         return None
-    rows = np.flatnonzero(trajectory.plan_t >= t_from)
+    rows = np.flatnonzero(plan_t >= t_from)
     for name, limit in minimum.items():
         k = trajectory.point_names.index(name)
-        clearance = scene.obstacle_clearances(trajectory.plan_points[rows, k])
+        clearance = scene.obstacle_clearances(plan_points[rows, k])
         bad = np.argwhere(clearance < limit)
         if bad.size:
             i, j = bad[0]
-            return Violation(
-                float(trajectory.plan_t[rows[i]]), name, scene.obstacles[j].name, float(clearance[i, j])
-            )
+            return Violation(float(plan_t[rows[i]]), name, scene.obstacles[j].name, float(clearance[i, j]))
     return None
 
 
@@ -163,7 +162,7 @@ class Replanner:
         violation = find_violation(current, obs.scene, obs.t, self.minimum)
         deviation = float(np.linalg.norm(np.asarray(obs.ee) - current(obs.t)[0]))
         if deviation > self.config.deviation:  # SystemState_check: the robot left r(t)
-            start = dict(q_start=obs.q, start_position=obs.ee, initial_speed=0.0)
+            q_start, start_position, initial_speed = obs.q, obs.ee, 0.0
             kind = "replan"
             violation = violation or Violation(obs.t, "ee", "r(t)", -deviation)
         elif violation is None and not self.config.optimise:
@@ -180,29 +179,41 @@ class Replanner:
             )
         else:
             p_B, v_B = current(t_B)
-            start = dict(
-                q_start=current.planned_q(t_B), start_position=p_B, initial_speed=float(np.linalg.norm(v_B))
-            )
+            q_start, start_position, initial_speed = current.planned_q(t_B), p_B, float(np.linalg.norm(v_B))
             kind = "replan" if violation else "optimised"
         self._seed += self.planner.config.max_attempts
         result = self.planner.plan(
-            goal=self.goal, scene=obs.scene, t0=t_B, seed=self._seed, kind=kind, **start
+            q_start,
+            self.goal,
+            obs.scene,
+            t0=t_B,
+            start_position=start_position,
+            initial_speed=initial_speed,
+            seed=self._seed,
+            kind=kind,
         )
-        common = dict(
-            planning_time_s=result.planning_time_s,
-            violation=violation,
-            attempts=len(result.attempts),
-            ik_failures=result.ik_failures,
-            stage_times=result.stage_times,
-        )
-        if violation is not None and not result.ok:
-            return Reply(obs.request, obs.t, "failed", t_B, report=result.report, **common)
-        if violation is None and (
-            not result.ok or result.trajectory.end_time > current.end_time - self.config.min_improvement
-        ):
-            return Reply(obs.request, obs.t, "keep", t_B, **common)
-        trajectory = result.trajectory
+
+        def reply(kind: str, trajectory: Trajectory | None = None, report: str = "") -> Reply:
+            return Reply(
+                obs.request,
+                obs.t,
+                kind,
+                t_B,
+                trajectory,
+                planning_time_s=result.planning_time_s,
+                violation=violation,
+                attempts=len(result.attempts),
+                ik_failures=result.ik_failures,
+                report=report,
+                stage_times=result.stage_times,
+            )
+
+        trajectory = result.trajectory if result.ok else None
+        if trajectory is None:
+            return reply("failed", report=result.report) if violation is not None else reply("keep")
+        if violation is None and trajectory.end_time > current.end_time - self.config.min_improvement:
+            return reply("keep")
         trajectory.ident = self._next_ident
         self._next_ident += 1
         self.current = trajectory
-        return Reply(obs.request, obs.t, trajectory.kind, t_B, trajectory, **common)
+        return reply(trajectory.kind, trajectory)

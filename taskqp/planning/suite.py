@@ -150,6 +150,8 @@ class SuiteTasks:
         and disable the others (§4.3.2). STPIK leaves an inactive set-based task out of every
         branch, so this changes no solution; it only spares the solver evaluating tasks that
         cannot act (the distances are computed here for all tasks at once)."""
+        if self._shapes is None:
+            raise TaskqpError("SuiteTasks.refresh: show the tasks a scene first (set_scene)")
         positions = self.kinematics.evaluate(state)[0]
         q = state.q[self._joint_index]
         joints_on = (q <= self._joint_low) | (q >= self._joint_high)

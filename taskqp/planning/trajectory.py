@@ -141,7 +141,7 @@ class Trajectory:
 
     def planned_q(self, t: float) -> np.ndarray:
         """The joint positions the IK-check planned at time t (linear between its samples)."""
-        if self.plan_q is None:
+        if self.plan_q is None or self.plan_t is None:
             raise TaskqpError("this trajectory has not been through the IK-check: no planned joint motion")
         return np.array([np.interp(t, self.plan_t, self.plan_q[:, j]) for j in range(self.plan_q.shape[1])])
 
