@@ -1,24 +1,8 @@
 """Velocity-level tasks for operator commands (§4.3, Fig. 4.13 and 4.15).
 
-An operator's joystick gives a vehicle velocity, not a pose. :class:`VehicleVelocity` is an
-equality task (m = 6) that a solver uses like any other: ``jacobian`` maps zeta to the
-commanded quantity, ``reference_rate`` returns the current command (a pure feed-forward,
-sigma_dot_d with no error feedback: ``error`` is zero), so the solution follows the command.
-The command frames:
-
-- ``"inertial"``: [x_dot, y_dot, z_dot, omega_I] — the vehicle's linear velocity in the
-  inertial frame and its angular velocity in the inertial frame; J = [[R_IB, 0, 0], [0, R_IB, 0]].
-  This velocity has a position-level value: ``value`` is the vehicle pose [eta1; rotation
-  vector] (the value of :class:`tasks.VehiclePose`), and J is its Jacobian.
-- ``"body"``: nu = [nu1, nu2] in the body frame (Eq. 2.15); J = [I_6, 0].
-- ``"yaw_inertial"``: only the yaw taken in the inertial frame: [nu1, p, q, psi_dot] — body
-  linear velocity and body roll/pitch rates, and the yaw rate psi_dot of the inertial
-  heading (rotation about the vertical, so a pitched vehicle turns without wobbling);
-  J = [I_3, 0, 0; 0, [e1; e2], 0; 0, T(eta2)[2], 0] (Eq. 2.14).
-
-Body-frame velocities are not the derivative of any function of the configuration (they are
-quasi-velocities), so in the ``"body"`` and ``"yaw_inertial"`` frames ``value`` raises a
-TaskqpError (``integrable`` is False); solvers need only ``jacobian`` and ``reference_rate``.
+:class:`VehicleVelocity` (m = 6) follows a joystick's vehicle velocity command as a pure
+feed-forward in the ``"inertial"``, ``"body"`` or ``"yaw_inertial"`` frame; the frames, their
+Jacobians and why body-frame commands have no value: docs/tasks.md.
 """
 
 from __future__ import annotations

@@ -1,24 +1,8 @@
 """Field of view: point a camera axis fixed on the robot at a target point (Eq. 4.27-4.28).
 
-The value is the angle theta in [0, pi] between the camera axis a (a unit vector fixed on a
-robot frame, in the inertial frame) and the line of sight v = p_target - p_camera. It is the
-thesis' sigma_FoV of Eq. (4.27) shifted by pi/2 (theta = sigma_FoV + pi/2: the thesis measures
-the elevation of r = -v from the plane orthogonal to the axis, we measure from the axis), so
-both have the same Jacobian, and "looking at the target" is theta = 0.
-
-Eq. (4.28) divides by sqrt(|r|^2 - r_k^2) = d sin(theta), which vanishes on the axis. Written
-with unit vectors it stays bounded: with u = v / d, n = (a x u) / |a x u| and t = u x n,
-
-    J = t^T J_pos / d - n^T J_or,
-
-(J_pos of the camera point, J_or of its frame; |J| <= |J_pos| / d + |J_or|). theta is the
-geodesic distance between a and u on the sphere, which is not differentiable where a = +-u:
-
-- theta = 0 (target on the axis, the minimum): J = 0, a valid subgradient; the task is met.
-- theta = pi (target straight behind): J uses a fallback rotation axis n, the camera frame's
-  coordinate axis most orthogonal to the camera axis (made orthogonal to it), so an equality
-  task still turns the camera (theta decreases at unit rate along -J's direction).
-- the target at the camera point (d = 0): no line of sight, a TaskqpError.
+The value is the angle theta in [0, pi] between the camera axis and the line of sight (the
+thesis' sigma_FoV shifted by pi/2); the Jacobian is written with unit vectors so that it stays
+bounded on the axis. The singular cases and the derivation: docs/tasks.md.
 """
 
 from __future__ import annotations

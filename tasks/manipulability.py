@@ -1,19 +1,6 @@
-"""Arm manipulability, Eq. (4.33)-(4.35): a set-based minimum, and an optimisation (gradient) task.
-
-w(q) = sqrt(det(J_arm J_arm^T)) depends on the joints only, so both tasks have the Jacobian
-J_w = [0 ... 0, dw/dq] (1 x nv), with dw/dq from :meth:`robots.UVMS.manipulability_gradient`
-(analytic; finite at singular configurations, where it is a one-sided derivative).
-
-**The gradient task.** :class:`ManipulabilityGradient` is an equality task with value w and
-Jacobian J_w whose "error" is ||dw/dq||^2 and desired rate 0, so its CLIK reference
-(Eq. 2.43) is K ||dw/dq||^2 and the pseudo-inverse step is exactly the gradient step of the
-projected-gradient method:
-
-    zeta = J_w^+ K ||dw/dq||^2 = K dw/dq / ||dw/dq||^2 * ||dw/dq||^2 = K J_w^T.
-
-At a lower priority it climbs w in the null space of the tasks above; where dw/dq = 0 (a
-stationary point of w, e.g. a maximum) the row and the reference are both zero, so the task
-asks for nothing, never NaN.
+"""Arm manipulability, Eq. (4.33)-(4.35): a set-based minimum, and an optimisation (gradient)
+task whose pseudo-inverse step is the projected-gradient step K J_w^T (derivation:
+docs/tasks.md). w(q) depends on the joints only: J_w = [0 ... 0, dw/dq].
 """
 
 from __future__ import annotations

@@ -1,12 +1,5 @@
-"""The global planner in another process (thesis §5.1.1, §5.1.4): one core plans while the
-other runs the 100 Hz local loop, which it must never block.
-
-The loop :meth:`~BackgroundPlanner.submit` s perception messages and :meth:`~BackgroundPlanner.poll` s
-for replies, both without waiting (multiprocessing queues: the message is pickled by a feeder
-thread, the loop only appends to a buffer). The child rebuilds the robot from a picklable
-factory, runs :class:`~taskqp.planning.replanning.Replanner` on each message and answers.
-It is a daemon, is told to stop on :meth:`~BackgroundPlanner.close` and is terminated if it
-does not within a timeout, so no process outlives its owner.
+"""The global planner in another process (thesis §5.1.1, §5.1.4), which the 100 Hz local loop
+feeds and polls without ever waiting (docs/planning.md).
 """
 
 from __future__ import annotations

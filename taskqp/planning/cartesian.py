@@ -1,16 +1,6 @@
-"""The motion planner, step 1 of the global planner (thesis §5.1.3, Fig. 5.2).
-
-RRT-Connect [43] from OMPL samples the end-effector's Cartesian position inside the workspace
-bounds, "taking into account only the obstacle constraints". The path s_path it returns is
-short-cut between consecutive and non-consecutive way-points (``ropeShortcutPath`` then
-``partialShortcutPath``), checked, with the states recovered where a shortcut broke a
-constraint, and smoothed with B-splines (``smoothBSpline``). Obstacles are inflated by a margin
-beyond the end-effector's activation threshold, since OMPL checks motions at a finite
-resolution and smoothing can leave ~0 clearance from the inflated shapes.
-
-Every check of the result here is dense and independent of OMPL's validity checker
-(:func:`path_clearance`). OMPL's random numbers are seeded per call (``ompl.util.RNG.setSeed``
-before the planner and simplifier are made), so a seed gives the same path.
+"""The motion planner, step 1 of the global planner (thesis §5.1.3, Fig. 5.2): OMPL RRT-Connect
+on the end-effector position, shortcut, re-checked and B-spline smoothed; every check of the
+result is dense and independent of OMPL's (:func:`path_clearance`); seeded (docs/planning.md).
 """
 
 from __future__ import annotations

@@ -1,13 +1,5 @@
-"""The global planner (thesis §5.1.3, Fig. 5.2): motion planner + IK-check, retried.
-
-Given the desired end-effector position, the motion planner (:mod:`taskqp.planning.cartesian`)
-returns a smoothed, collision-free Cartesian path, which is time-parametrised into r(t)
-(:mod:`taskqp.planning.trajectory`) and verified by the IK-check
-(:mod:`taskqp.planning.ik_check`). "If some constraint is violated then the IK-check fails and
-the motion planner has to plan again": each new attempt has a new seed and avoids a keep-out
-sphere around the desired end-effector position where the previous check failed, so that it
-explores another way. After ``max_attempts`` the result is a failure that says what each
-attempt ran into.
+"""The global planner (thesis §5.1.3, Fig. 5.2): motion planner + time law + IK-check, retried
+with a new seed and a keep-out sphere where the previous check failed (docs/planning.md).
 """
 
 from __future__ import annotations

@@ -1,18 +1,7 @@
-"""The IK-check, step 2 of the global planner (thesis §5.1.3, Fig. 5.2).
-
-"The same control algorithm used for the local planner, that is the STPIK, is simulated taking
-r(t) as reference trajectory": the §5.2 hierarchy (joint limits, obstacle distances of the
-watched points, virtual walls, self-hits, end-effector position) tracks the candidate r(t) from
-the planned start state. The check fails at the first step where a set-based task lies past
-its safety threshold (beyond a small tolerance; a re-plan that starts past one must not go
-deeper), a joint leaves its mechanical range, or the end-effector error exceeds the tracking
-tolerance, and when the goal is not reached after a settling time. Inactive set-based tasks
-are culled each step (:meth:`SuiteTasks.refresh`, which changes no solution).
-
-It simulates at ``dt`` = 0.1 s by default, coarser than the 10 ms loop: at 0.1 m/s the
-reference moves 1 cm a step, well inside the 5 cm activation margins, and the check's cost is
-what bounds the planning time. It records the planned joint motion and watched points, which
-the background planner checks new perceptions against and re-plans from (§5.1.4).
+"""The IK-check, step 2 of the global planner (thesis §5.1.3, Fig. 5.2): STPIK simulated on the
+§5.2 hierarchy along a candidate r(t), failing at the first constraint past its safety
+threshold, joint out of range or tracking error; it records the planned joint motion and
+watched points (docs/planning.md).
 """
 
 from __future__ import annotations

@@ -1,20 +1,6 @@
 """The combined planner at run time (thesis Fig. 5.1): the local STPIK loop at 100 Hz tracking
-r(t), fed by the global planner in the background (Algorithm 2).
-
-The local planner (§5.1.2) is the §5.2 hierarchy solved by STPIK every Ts = 10 ms, reading the
-perceived scene at every step (its reactive behaviour guarantees the constraints while a
-re-plan is under way). Every ``perception_period`` it sends the perception to the background
-planner; a new trajectory is switched in at its start time t_B.
-
-Clocks. ``clock="realtime"``: the loop is paced by the wall clock and a reply is used when it
-arrives. ``clock="simulated"`` (deterministic, for tests and campaigns): a reply to a message
-sent at t_A is delivered at simulated time t_A + Delta_T, the budget the planner was given; if
-the simulation, running faster than real time, gets there before the reply exists, the loop
-waits for it with its simulated clock stopped (``catch_up_wait_s``), which is what real time
-would have given had the planner met its budget (``late`` records when it did not). In both,
-a step misses its 10 ms deadline when the loop's own work in it (CPU time of its thread:
-solver, perception, hand-over, logging) exceeds Ts; the loop never waits on the planner
-inside a step of simulated time. The cyclic garbage collector is paused during the loop.
+r(t), fed by the global planner in the background (Algorithm 2); a real-time or a simulated,
+deterministic clock (docs/planning.md).
 """
 
 from __future__ import annotations

@@ -1,18 +1,6 @@
-"""Re-planning in the background, the logic of thesis Algorithm 2 (§5.1.4).
-
-The global planner "runs in background continuously trying to optimize the path and checking
-if the current trajectory r(t), together with the current information coming from the
-perception node, satisfies all the environment constraints. When a violation is detected at
-t = t_A, a re-plan is needed. [...] a plan needs, in average, Delta_T s. The planned robot
-state at t_B = t_A + Delta_T is used by the motion planner in order to smoothly deviate from
-the current trajectory." Otherwise the planner tries to optimise: a new plan from t_B replaces
-the current one when it reaches the goal sooner. SystemState_check of Algorithm 2 is the
-robot's actual end-effector against r(t_A): when the local planner had to leave the plan (an
-obstacle moved onto the robot itself), the re-plan starts from where the robot is.
-
-:class:`Replanner` is that loop body, one perception message in, one reply out, with no
-process or clock of its own (so it is tested directly); :mod:`taskqp.planning.background` runs
-it in another process. Delta_T comes from measured planning times (:class:`DeltaTEstimator`).
+"""Re-planning in the background, the logic of thesis Algorithm 2 (§5.1.4): one perception
+message in, one reply out (re-plan from t_B = t_A + Delta_T on a violation or a deviation,
+else try to optimise), with no process or clock of its own (docs/planning.md).
 """
 
 from __future__ import annotations

@@ -1,17 +1,6 @@
-"""The task list of thesis §5.2 as a configurable suite, and the hierarchy built from it.
-
-Priority follows §5.2 ("the safety tasks of higher priority, the middle are the mission-related
-tasks"): joint limits, obstacle distances, virtual walls, self-hits, then the end-effector
-position tracking the planned trajectory r(t). The same hierarchy is used by the IK-check
-(global planner) and by the local planner (§5.1.2): "the kinematic controller used in the
-global and local planner is the same" (§5.1).
-
-Watched points of the Jaco2 (Table 5.1, frames of ``robots.arm``): the end-effector ``ee``;
-the **wrist** centre is frame ``joint6`` (where the axes of joints 5, 6 and 7 meet, d5 after
-the elbow); the **elbow** is frame ``joint4`` (on joint 4's axis, d3 = 0.410 m from the
-shoulder); for the self-hits of Fig. 5.7 the **2nd joint** is frame ``joint2`` (the shoulder)
-and the **3rd joint** is the actuator of joint 3, half-way along the upper arm (frame
-``joint3`` offset by d3 / 2 along its axis), since in Table 5.1 joints 2 and 3 share an origin.
+"""The task list of thesis §5.2 as a configurable suite, and the hierarchy built from it: joint
+limits, obstacle distances, virtual walls, self-hits, then the end-effector tracking r(t), the
+same in the IK-check and the local loop; the Jaco2's watched points (docs/planning.md).
 """
 
 from __future__ import annotations
