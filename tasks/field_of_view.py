@@ -51,10 +51,6 @@ class _FieldOfViewAngle:
         """Change the target point: a 3-vector, a zero-argument callable, or an Obstacle [m]."""
         self._target = point_source(target, "field-of-view target")
 
-    @property
-    def target_point(self) -> np.ndarray:
-        return self._target()
-
     def _geometry(self, state):
         p_camera, R = self.robot.frame_pose(state, self.frame, self.camera_point)
         a = R @ self.axis

@@ -53,19 +53,3 @@ def plot_set_based(
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
-
-
-def plot_errors(log: SimulationLog, names: Sequence[str], path: str | Path, *, title: str = "") -> Path:
-    """Error norms of equality tasks over time."""
-    fig, ax = plt.subplots(figsize=(8, 3.5))
-    for name in names:
-        ax.plot(log.t, log.errors[name], label=name)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("error norm")
-    ax.legend(fontsize=8)
-    if title:
-        ax.set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
