@@ -29,6 +29,14 @@ def trapezoidal(t: float, duration: float, accel_fraction: float = 0.2) -> tuple
 
     Constant acceleration for ``accel_fraction * duration``, cruise, symmetric deceleration;
     s = 0 before t = 0 and s = 1 after ``duration``.
+
+    Args:
+        t: time [s].
+        duration: the profile's duration [s].
+        accel_fraction: the share of ``duration`` spent accelerating (and decelerating).
+
+    Returns:
+        (s, s_dot [1/s]).
     """
     ta, v, a = _trapezoid_constants(duration, accel_fraction)
     if t <= 0.0:
@@ -46,7 +54,16 @@ def trapezoidal(t: float, duration: float, accel_fraction: float = 0.2) -> tuple
 def trapezoidal_samples(
     t: np.ndarray, duration: float, accel_fraction: float = 0.2
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`trapezoidal` at every time of the array ``t`` (for references precomputed in bulk)."""
+    """:func:`trapezoidal` at every time of an array (references precomputed in bulk).
+
+    Args:
+        t: times [s].
+        duration: the profile's duration [s].
+        accel_fraction: the share of ``duration`` spent accelerating.
+
+    Returns:
+        (s, s_dot [1/s]), arrays shaped like ``t``.
+    """
     ta, v, a = _trapezoid_constants(duration, accel_fraction)
     t = np.clip(np.asarray(t, dtype=float), 0.0, duration)
     rest = duration - t

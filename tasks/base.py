@@ -83,7 +83,11 @@ class EqualityTask(Task):
         self.set_target(target)
 
     def set_target(self, target) -> None:
-        """Change sigma_d: a constant (vector) or a callable t -> (sigma_d, sigma_dot_d)."""
+        """Change sigma_d.
+
+        Args:
+            target: a constant (vector) or a callable t -> (sigma_d, sigma_dot_d), in the task's units.
+        """
         self.reference: Reference = as_reference(
             target, self._value_dim, self.dim, self.name, self._normalise_target
         )
@@ -186,8 +190,18 @@ class Thresholds:
         lower_activation: float | None = None,
         upper_activation: float | None = None,
     ) -> Thresholds:
-        """Thresholds from the safety values, with the activation thresholds ``activation_margin``
-        inside them and the physical ones ``physical_margin`` outside, unless given explicitly."""
+        """Thresholds from the safety values (Fig. 4.1).
+
+        Args:
+            lower, upper: the safety thresholds (None: no bound on that side), in the task's units.
+            activation_margin: how far inside each safety threshold the activation one is.
+            physical_margin: how far outside it the physical one is.
+            lower_physical, upper_physical, lower_activation, upper_activation: explicit values
+                that replace the margins.
+
+        Returns:
+            The :class:`Thresholds` (checked: physical <= safety <= activation on each side).
+        """
         lo: tuple[float | None, float | None, float | None] = (None, None, None)
         hi = lo
         if lower is not None:
@@ -205,7 +219,14 @@ class Thresholds:
         return cls(*lo, *hi)
 
     def crossed(self, value: float) -> Side | None:
-        """The side whose activation threshold ``value`` has reached, else None (Eq. 4.1)."""
+        """Which activation threshold a value has reached (Eq. 4.1).
+
+        Args:
+            value: the task's value.
+
+        Returns:
+            The crossed :class:`Side`, or None inside the activation thresholds.
+        """
         if self.upper_activation is not None and value >= self.upper_activation:
             return Side.UPPER
         if self.lower_activation is not None and value <= self.lower_activation:
@@ -213,7 +234,14 @@ class Thresholds:
         return None
 
     def classify(self, value: float) -> tuple[Side | None, float]:
-        """(:meth:`crossed`, :meth:`depth_past_safety`) in one pass, for the solvers' hot path."""
+        """:meth:`crossed` and :meth:`depth_past_safety` in one pass (the solvers' hot path).
+
+        Args:
+            value: the task's value.
+
+        Returns:
+            (crossed side or None, depth past the safety threshold, >= 0).
+        """
         upper_a, lower_a = self.upper_activation, self.lower_activation
         side = (
             Side.UPPER
@@ -238,15 +266,36 @@ class Thresholds:
         return _on_side(self.upper_safety if side is Side.UPPER else self.lower_safety, side, "safety")
 
     def physical(self, side: Side) -> float:
-        """The physical threshold of ``side`` (a side without one raises a TaskqpError)."""
+        """The physical threshold of a side.
+
+        Args:
+            side: the side.
+
+        Returns:
+            Its physical threshold; a side without one raises a TaskqpError.
+        """
         return _on_side(self.upper_physical if side is Side.UPPER else self.lower_physical, side, "physical")
 
     def depth_past_safety(self, value: float) -> float:
-        """How far ``value`` lies beyond a safety threshold (0 inside the safe set)."""
+        """How far a value lies beyond a safety threshold.
+
+        Args:
+            value: the task's value.
+
+        Returns:
+            The distance past the nearer safety threshold (0 inside the safe set), in the task's units.
+        """
         return _depth_outside(value, self.lower_safety, self.upper_safety)
 
     def depth_past_physical(self, value: float) -> float:
-        """How far ``value`` lies beyond a physical threshold (0 inside)."""
+        """How far a value lies beyond a physical threshold.
+
+        Args:
+            value: the task's value.
+
+        Returns:
+            The distance past the nearer physical threshold (0 inside), in the task's units.
+        """
         return _depth_outside(value, self.lower_physical, self.upper_physical)
 
 
@@ -282,16 +331,41 @@ class SetBasedTask(Task):
         self.gain = _gain(gain, 1, name)
 
     def crossed(self, state) -> Side | None:
-        """The side whose activation threshold the current value has reached (Eq. 4.1)."""
+        """The side whose activation threshold the current value has reached (Eq. 4.1).
+
+        Args:
+            state: the robot state.
+
+        Returns:
+            The crossed :class:`Side`, or None.
+        """
         return self.thresholds.crossed(float(self.value(state)[0]))
 
     def activated_rate(self, value: float, side: Side) -> float:
-        """Reference rate of the activated task: K (sigma_s - sigma), sigma_dot_d = 0 (Eq. 4.1, 2.43)."""
+        """Reference rate of the activated task: K (sigma_s - sigma), sigma_dot_d = 0 (Eq. 4.1, 2.43).
+
+        Args:
+            value: the task's current value.
+            side: the crossed side (its safety threshold is the desired value).
+
+        Returns:
+            The reference rate, in the task's units per second.
+        """
         return float(self.gain[0] * (self.thresholds.safety(side) - value))
 
     @staticmethod
     def pushes_inside(side: Side, rate: float, tolerance: float = 0.0) -> bool:
-        """Eq. (4.2)/(4.3): a solution may leave the task out if it moves the value away
-        from the crossed bound (J zeta <= 0 on the upper side, >= 0 on the lower side;
-        a zero rate keeps the value where it is and is accepted)."""
+        """Eq. (4.2)/(4.3): may a solution leave the task out?
+
+        Yes if it moves the value away from the crossed bound (J zeta <= 0 on the upper side, >= 0 on
+        the lower side); a zero rate keeps the value where it is and is accepted.
+
+        Args:
+            side: the crossed side.
+            rate: J zeta, the value's rate under the solution.
+            tolerance: slack allowed on the wrong side.
+
+        Returns:
+            True when the solution keeps the value inside.
+        """
         return rate <= tolerance if side is Side.UPPER else rate >= -tolerance

@@ -37,7 +37,11 @@ class VehicleVelocity(EqualityTask):
         super().__init__(robot, 6, name, command, gain=0.0)
 
     def set_target(self, target) -> None:
-        """Same as :meth:`set_command`: for a velocity task the target is the command."""
+        """Same as :meth:`set_command`: for a velocity task the target is the command.
+
+        Args:
+            target: a 6-vector in the task's command frame [m/s, rad/s], or a callable t -> 6-vector.
+        """
         if callable(target):
             as_vector(target(0.0), 6, f"{self.name} command at t=0")
             self._command = lambda t: as_vector(target(t), 6, f"{self.name} command")
@@ -48,10 +52,22 @@ class VehicleVelocity(EqualityTask):
         self.reference = lambda t: (np.zeros(6), self._command(t))
 
     def set_command(self, command) -> None:
-        """Change the commanded velocity: a 6-vector or a callable t -> 6-vector."""
+        """Change the commanded velocity.
+
+        Args:
+            command: a 6-vector in the task's command frame [m/s, rad/s], or a callable t -> 6-vector.
+        """
         self.set_target(command)
 
     def command(self, t: float = 0.0) -> np.ndarray:
+        """The command at time ``t``.
+
+        Args:
+            t: time [s].
+
+        Returns:
+            The commanded velocity (6,) [m/s, rad/s] in the task's command frame.
+        """
         return self._command(t)
 
     def value(self, state) -> np.ndarray:

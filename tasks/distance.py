@@ -215,9 +215,21 @@ def self_hits(
     minimum: float = DEFAULT_CLEARANCE,
     **options,
 ) -> list[SelfHit]:
-    """One :class:`SelfHit` per pair (frame, other): Fig. 5.7's end-effector and wrist against the
-    2nd and 3rd joints by default (on the Jaco2 the wrist centre is "joint6", the elbow
-    "joint4"). ``options`` go to each task."""
+    """One :class:`SelfHit` per pair (frame, other) (Fig. 5.7).
+
+    By default the end-effector and the wrist against the 2nd and 3rd joints (on the Jaco2 the
+    wrist centre is "joint6", the elbow "joint4").
+
+    Args:
+        robot: the robot model.
+        frames: the frames whose points are watched.
+        against: the frames they must keep away from.
+        minimum: the safety distance [m].
+        **options: further keyword arguments of each :class:`SelfHit`.
+
+    Returns:
+        The tasks, len(frames) * len(against) of them.
+    """
     return [SelfHit(robot, a, b, minimum=minimum, **options) for a in frames for b in against]
 
 

@@ -35,8 +35,14 @@ from tasks.geometry import (
 def rotation_vector(R: np.ndarray) -> np.ndarray:
     """Axis-angle vector of a rotation matrix (log map of SO(3)), angle in [0, pi].
 
-    Through the unit quaternion (Shepperd's method) and angle = 2 atan2(|eps|, eta), which
-    stays accurate near 0 and near pi (where the trace formula loses half the digits).
+    Through the unit quaternion (Shepperd's method) and angle = 2 atan2(|eps|, eta), which stays
+    accurate near 0 and near pi (where the trace formula loses half the digits).
+
+    Args:
+        R: a rotation matrix (3, 3).
+
+    Returns:
+        The rotation vector (3,) [rad].
     """
     quaternion = rotation_to_quaternion_unchecked(np.asarray(R, dtype=float))
     eta, eps = quaternion[0], quaternion[1:]
@@ -56,7 +62,14 @@ def _rotation_from_vector(w: np.ndarray) -> np.ndarray:
 
 
 def rotation_difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """log(R(a) R(b)^T) for two rotation vectors: their difference on SO(3), inertial-side."""
+    """Difference of two rotation vectors on SO(3), inertial-side.
+
+    Args:
+        a, b: rotation vectors (3,) [rad].
+
+    Returns:
+        log(R(a) R(b)^T) (3,) [rad].
+    """
     return rotation_vector(_rotation_from_vector(a) @ _rotation_from_vector(b).T)
 
 
@@ -175,6 +188,12 @@ class FramePose(EqualityTask):
         super().__init__(robot, 6, name or default_name, target, gain, value_dim=7)
 
     def set_target(self, target) -> None:
+        """Change the pose target.
+
+        Args:
+            target: (position [m], orientation: unit quaternion [w, x, y, z] or rotation matrix), a
+                7-vector [p, quaternion], or a callable t -> ([p, quaternion], [p_dot, omega]).
+        """
         if not callable(target) and isinstance(target, (tuple, list)) and len(target) == 2:
             position, orientation = target
             target = np.concatenate(

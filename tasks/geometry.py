@@ -56,16 +56,33 @@ class Obstacle:
         return self._source()
 
     def move_to(self, centre) -> None:
-        """Set a new centre: a 3-vector, or a zero-argument callable read at every evaluation."""
+        """Set a new centre.
+
+        Args:
+            centre: a 3-vector [m], or a zero-argument callable returning one, read at every evaluation.
+        """
         self._source = point_source(centre, f"{self.name} centre")
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
-        """Signed distances [m] of the rows of ``points`` (N, 3) [m] from the surface, (N,)."""
+        """Signed distances ||p - c|| - r from the surface.
+
+        Args:
+            points: (N, 3) points [m].
+
+        Returns:
+            (N,) clearances [m], negative inside.
+        """
         return np.linalg.norm(points - self.centre, axis=1) - self.radius
 
     def clearance_gradient(self, p: np.ndarray) -> tuple[float, np.ndarray]:
-        """(||p - c|| - r [m], unit gradient) at one point ``p`` [m] (Eq. 4.29-4.30); at the
-        centre the gradient is :data:`FALLBACK_DIRECTION`."""
+        """Clearance and unit gradient at one point (Eq. 4.29-4.30).
+
+        Args:
+            p: a point (3,) [m].
+
+        Returns:
+            (||p - c|| - r [m], unit gradient); at the centre the gradient is :data:`FALLBACK_DIRECTION`.
+        """
         u, norm = unit_direction(p - self.centre)
         return norm - self.radius, u
 
@@ -74,7 +91,15 @@ class Obstacle:
 
 
 def point_source(point, name: str) -> Callable[[], np.ndarray]:
-    """A zero-argument callable giving the point's current inertial position [m] (see module doc)."""
+    """A zero-argument callable giving a point's current inertial position (module doc).
+
+    Args:
+        point: a 3-vector [m], a zero-argument callable returning one, or an :class:`Obstacle`.
+        name: what the point is, for error messages.
+
+    Returns:
+        The callable; a callable ``point`` is read once here so that bad input fails at construction.
+    """
     if isinstance(point, Obstacle):
         return lambda: point.centre
     if callable(point):
@@ -90,7 +115,14 @@ def point_source(point, name: str) -> Callable[[], np.ndarray]:
 
 
 def unit_direction(v: np.ndarray) -> tuple[np.ndarray, float]:
-    """(v / |v|, |v|), with :data:`FALLBACK_DIRECTION` when |v| is below DIRECTION_TOLERANCE."""
+    """A vector's direction and length.
+
+    Args:
+        v: a 3-vector.
+
+    Returns:
+        (v / |v|, |v|), with :data:`FALLBACK_DIRECTION` when |v| is below DIRECTION_TOLERANCE.
+    """
     norm = float(np.linalg.norm(v))
     if norm < DIRECTION_TOLERANCE:
         return FALLBACK_DIRECTION, norm
@@ -98,7 +130,15 @@ def unit_direction(v: np.ndarray) -> tuple[np.ndarray, float]:
 
 
 def plane_normal(p1, p2, p3, name: str = "plane") -> tuple[np.ndarray, np.ndarray]:
-    """(n_hat, p1) of the plane through three points, n_hat = (p2-p1) x (p3-p1) normalised (Eq. 4.38)."""
+    """The plane through three points (Eq. 4.38).
+
+    Args:
+        p1, p2, p3: three points [m], not collinear.
+        name: the plane's name, for the error message.
+
+    Returns:
+        (n_hat, p1): the unit normal (p2 - p1) x (p3 - p1) normalised, and p1 [m].
+    """
     p1, p2, p3 = (as_vector(p, 3, f"{name} point {i}") for i, p in enumerate((p1, p2, p3), start=1))
     normal = np.cross(p2 - p1, p3 - p1)
     norm = float(np.linalg.norm(normal))
@@ -111,7 +151,16 @@ def plane_normal(p1, p2, p3, name: str = "plane") -> tuple[np.ndarray, np.ndarra
 
 
 def check_reference_frame(robot: UVMS, relative_to: str, name: str) -> str | None:
-    """None for the inertial frame, else the validated robot frame name."""
+    """Validate a ``relative_to`` / ``attached_to`` frame name.
+
+    Args:
+        robot: the robot model.
+        relative_to: :data:`INERTIAL` or a frame of ``robot`` ("vehicle" only if it floats).
+        name: the task's name, for the error message.
+
+    Returns:
+        None for the inertial frame, else the validated frame name.
+    """
     if relative_to == INERTIAL:
         return None
     if relative_to == "vehicle" and not robot.floating:
@@ -123,8 +172,18 @@ def check_reference_frame(robot: UVMS, relative_to: str, name: str) -> str | Non
 
 
 def relative_position(robot: UVMS, state, frame: str, point, relative_to: str | None) -> np.ndarray:
-    """Position of a point fixed on ``frame`` in the coordinates of ``relative_to`` (a robot
-    frame F, or None for the inertial frame): r = R_F^T (p - p_F)."""
+    """Position of a point fixed on ``frame`` in another frame's coordinates.
+
+    Args:
+        robot: the robot model.
+        state: the robot state.
+        frame: the frame the point is fixed on.
+        point: its offset (3,) [m] in ``frame``, or None (the origin).
+        relative_to: a robot frame F, or None for the inertial frame.
+
+    Returns:
+        r = R_F^T (p - p_F) (3,) [m].
+    """
     p, _ = robot.frame_pose(state, frame, point)
     if relative_to is None:
         return p
@@ -133,7 +192,18 @@ def relative_position(robot: UVMS, state, frame: str, point, relative_to: str | 
 
 
 def relative_position_jacobian(robot: UVMS, state, frame: str, point, relative_to: str | None) -> np.ndarray:
-    """3 x nv Jacobian of :func:`relative_position`: r_dot = R_F^T (J_p - J_pF + S(p - p_F) J_oF) zeta."""
+    """Jacobian of :func:`relative_position`.
+
+    Args:
+        robot: the robot model.
+        state: the robot state.
+        frame: the frame the point is fixed on.
+        point: its offset (3,) [m], or None.
+        relative_to: a robot frame F, or None for the inertial frame.
+
+    Returns:
+        (3, nv): r_dot = R_F^T (J_p - J_pF + S(p - p_F) J_oF) zeta.
+    """
     J = robot.point_jacobian(state, frame, point)
     if relative_to is None:
         return J
@@ -144,7 +214,17 @@ def relative_position_jacobian(robot: UVMS, state, frame: str, point, relative_t
 
 
 def relative_rotation(robot: UVMS, state, frame: str, relative_to: str | None) -> np.ndarray:
-    """Orientation of ``frame`` relative to ``relative_to`` (None: inertial): R_F^T R."""
+    """Orientation of ``frame`` relative to another frame.
+
+    Args:
+        robot: the robot model.
+        state: the robot state.
+        frame: the frame.
+        relative_to: a robot frame F, or None for the inertial frame.
+
+    Returns:
+        R_F^T R (3, 3).
+    """
     _, R = robot.frame_pose(state, frame)
     if relative_to is None:
         return R
@@ -153,8 +233,17 @@ def relative_rotation(robot: UVMS, state, frame: str, relative_to: str | None) -
 
 
 def relative_rotation_jacobian(robot: UVMS, state, frame: str, relative_to: str | None) -> np.ndarray:
-    """3 x nv Jacobian of the angular velocity of :func:`relative_rotation` in F coordinates:
-    omega_rel = R_F^T (J_o - J_oF) zeta."""
+    """Jacobian of the relative angular velocity of :func:`relative_rotation`.
+
+    Args:
+        robot: the robot model.
+        state: the robot state.
+        frame: the frame.
+        relative_to: a robot frame F, or None for the inertial frame.
+
+    Returns:
+        (3, nv): omega_rel = R_F^T (J_o - J_oF) zeta [rad/s per unit zeta], in F coordinates.
+    """
     J = robot.frame_jacobian(state, frame)[3:]
     if relative_to is None:
         return J

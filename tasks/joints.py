@@ -74,8 +74,16 @@ def joint_limits(
 ) -> list[JointLimit]:
     """One :class:`JointLimit` per bounded joint of the arm, from the arm's own limits.
 
-    The arm's limits are the physical thresholds; the safety thresholds sit ``margin`` inside
-    them, the activation thresholds ``activation_margin`` further in. Continuous joints get no task.
+    Args:
+        robot: the robot model.
+        margin: the safety thresholds sit this far inside the arm's limits [rad or m].
+        activation_margin: the activation thresholds sit this much further in [rad or m].
+        physical_margin: physical thresholds this far outside the safety ones (default
+            ``margin``: the arm's limits) [rad or m].
+        gain: K of each activated task [1/s].
+
+    Returns:
+        The tasks, in joint order; continuous joints get none.
     """
     tasks = []
     for i, (lo, hi) in enumerate(zip(robot.arm.lower, robot.arm.upper)):

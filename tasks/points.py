@@ -95,7 +95,14 @@ class WatchedPoint:
         return self.point.frame
 
     def evaluate(self, state: State) -> tuple[np.ndarray, np.ndarray]:
-        """(position (3,) [m], linear Jacobian (3, nv)) of the point at ``state``."""
+        """The point's kinematics.
+
+        Args:
+            state: the robot state.
+
+        Returns:
+            (position (3,) [m], linear Jacobian (3, nv)); views overwritten at the next state.
+        """
         positions, jacobians = self.kinematics.evaluate(state)
         return positions[self.row], jacobians[self.row]
 

@@ -39,7 +39,18 @@ class Constant:
 def as_reference(
     target, value_dim: int, rate_dim: int, name: str, normalise: Callable | None = None
 ) -> Reference:
-    """A constant vector becomes :class:`Constant`; a callable is checked once at t = 0."""
+    """A task's reference from a constant or a callable.
+
+    Args:
+        target: a constant vector, or a callable t -> (value, rate) (checked once at t = 0).
+        value_dim: the value's length.
+        rate_dim: the rate's length.
+        name: the task's name, for error messages.
+        normalise: applied to a constant target instead of plain validation (e.g. a quaternion).
+
+    Returns:
+        The :class:`Reference`: the callable itself, or a :class:`Constant`.
+    """
     if callable(target):
         value, rate = target(0.0)
         as_vector(value, value_dim, f"{name} reference value at t=0")

@@ -28,11 +28,25 @@ class Seabed(ABC):
 
     @abstractmethod
     def depth(self, x: float, y: float) -> float:
-        """Seabed depth [m] below the point (x, y)."""
+        """Seabed depth below a point.
+
+        Args:
+            x, y: horizontal position [m], inertial NED frame.
+
+        Returns:
+            The depth d(x, y) [m] (NED z of the seabed).
+        """
 
     @abstractmethod
     def gradient(self, x: float, y: float) -> np.ndarray:
-        """[dd/dx, dd/dy] at (x, y), shape (2,)."""
+        """The depth's horizontal gradient.
+
+        Args:
+            x, y: horizontal position [m].
+
+        Returns:
+            [dd/dx, dd/dy] (2,) [m/m].
+        """
 
 
 class FlatSeabed(Seabed):
@@ -42,9 +56,25 @@ class FlatSeabed(Seabed):
         self._depth = as_scalar(depth, "seabed depth")
 
     def depth(self, x: float, y: float) -> float:
+        """The constant depth [m] (``x``, ``y`` [m] ignored).
+
+        Args:
+            x, y: horizontal position [m].
+
+        Returns:
+            The depth [m].
+        """
         return self._depth
 
     def gradient(self, x: float, y: float) -> np.ndarray:
+        """Zero: a flat seabed.
+
+        Args:
+            x, y: horizontal position [m].
+
+        Returns:
+            [0, 0].
+        """
         return np.zeros(2)
 
     def __repr__(self) -> str:
@@ -96,6 +126,14 @@ class HeightMap(Seabed):
         return i, j, tx, ty, not inside_x, not inside_y
 
     def depth(self, x: float, y: float) -> float:
+        """Bilinear interpolation of the grid (clamped to its edges).
+
+        Args:
+            x, y: horizontal position [m].
+
+        Returns:
+            The depth [m].
+        """
         i, j, tx, ty, _, _ = self._cell(x, y)
         d = self.depths
         return float(
@@ -106,6 +144,14 @@ class HeightMap(Seabed):
         )
 
     def gradient(self, x: float, y: float) -> np.ndarray:
+        """Gradient of the bilinear interpolation (0 along an axis clamped at the edge).
+
+        Args:
+            x, y: horizontal position [m].
+
+        Returns:
+            [dd/dx, dd/dy] (2,) [m/m].
+        """
         i, j, tx, ty, clamped_x, clamped_y = self._cell(x, y)
         d = self.depths
         ddx = ((1 - ty) * (d[i + 1, j] - d[i, j]) + ty * (d[i + 1, j + 1] - d[i, j + 1])) / (

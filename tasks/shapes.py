@@ -26,19 +26,55 @@ class Shape(Protocol):
     @property
     def name(self) -> str: ...
 
-    def clearance(self, points: np.ndarray) -> np.ndarray: ...
+    def clearance(self, points: np.ndarray) -> np.ndarray:
+        """Signed distances of many points.
 
-    def clearance_gradient(self, p: np.ndarray) -> tuple[float, np.ndarray]: ...
+        Args:
+            points: (N, 3) points [m], inertial frame.
+
+        Returns:
+            (N,) signed clearances [m], negative inside.
+        """
+        ...
+
+    def clearance_gradient(self, p: np.ndarray) -> tuple[float, np.ndarray]:
+        """Clearance and its direction at one point.
+
+        Args:
+            p: a point (3,) [m], inertial frame.
+
+        Returns:
+            (signed clearance [m], unit gradient (3,)).
+        """
+        ...
 
 
 class ShapeLookup(Protocol):
     """A collection of obstacles looked up by name at every evaluation (a perceived scene)."""
 
-    def obstacle(self, name: str) -> Shape | None: ...
+    def obstacle(self, name: str) -> Shape | None:
+        """The obstacle called ``name`` now.
+
+        Args:
+            name: the obstacle's name.
+
+        Returns:
+            Its shape, or None while it is absent (not perceived).
+        """
+        ...
 
 
 def frozen_vector(vector, size: int, name: str) -> np.ndarray:
-    """A read-only float copy of ``vector`` (validated: ``size`` finite numbers, named ``name``)."""
+    """A read-only float copy of a validated vector.
+
+    Args:
+        vector: ``size`` finite numbers.
+        size: the expected length.
+        name: what the vector is, for the error message.
+
+    Returns:
+        The read-only float64 array; bad input raises a TaskqpError.
+    """
     array = as_vector(vector, size, name).copy()
     array.setflags(write=False)
     return array
@@ -57,15 +93,37 @@ class Sphere:
         object.__setattr__(self, "radius", as_scalar(self.radius, f"{self.name} radius", positive=True))
 
     def moved_to(self, centre) -> Sphere:
-        """The same sphere centred at ``centre`` [m]."""
+        """The same sphere elsewhere.
+
+        Args:
+            centre: the new centre (3,) [m].
+
+        Returns:
+            A new :class:`Sphere`.
+        """
         return replace(self, centre=centre)
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
-        """Signed distances [m] of the rows of ``points`` (N, 3) [m] from the surface, (N,)."""
+        """Signed distances ||p - c|| - r from the surface.
+
+        Args:
+            points: (N, 3) points [m].
+
+        Returns:
+            (N,) clearances [m], negative inside.
+        """
         return np.linalg.norm(points - self.centre, axis=1) - self.radius
 
     def clearance_gradient(self, p: np.ndarray) -> tuple[float, np.ndarray]:
-        """(signed distance [m], unit gradient) at one point ``p`` [m] (Eq. 4.29-4.30)."""
+        """Clearance and unit gradient at one point (Eq. 4.29-4.30).
+
+        Args:
+            p: a point (3,) [m].
+
+        Returns:
+            (||p - c|| - r [m], (p - c) / ||p - c||); at the centre the gradient is
+            :data:`tasks.geometry.FALLBACK_DIRECTION`.
+        """
         d = p - self.centre
         norm = float(np.sqrt(d @ d))
         if norm < DIRECTION_TOLERANCE:
@@ -89,19 +147,40 @@ class Box:
         object.__setattr__(self, "half_extents", half)
 
     def moved_to(self, centre) -> Box:
-        """The same box centred at ``centre`` [m]."""
+        """The same box elsewhere.
+
+        Args:
+            centre: the new centre (3,) [m].
+
+        Returns:
+            A new :class:`Box`.
+        """
         return replace(self, centre=centre)
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
-        """Signed distances [m] of the rows of ``points`` (N, 3) [m] from the box surface, (N,)."""
+        """Signed distances from the box surface.
+
+        Args:
+            points: (N, 3) points [m].
+
+        Returns:
+            (N,) clearances [m], negative inside (minus the distance to the nearest face).
+        """
         q = np.abs(points - self.centre) - self.half_extents
         outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
         inside = np.minimum(q.max(axis=1), 0.0)
         return outside + inside
 
     def clearance_gradient(self, p: np.ndarray) -> tuple[float, np.ndarray]:
-        """(signed distance [m], unit gradient) at one point ``p`` [m]: outside, from the
-        closest point of the box towards ``p``; inside, the normal of the nearest face."""
+        """Clearance and unit gradient at one point.
+
+        Args:
+            p: a point (3,) [m].
+
+        Returns:
+            (signed clearance [m], unit gradient): outside, from the box's closest point towards
+            ``p``; inside, the normal of the nearest face.
+        """
         local = p - self.centre
         q = np.abs(local) - self.half_extents
         outer = np.maximum(q, 0.0)
@@ -156,9 +235,23 @@ class Plane:
         return cls(name, p1, normal)
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
-        """Signed distances [m] n^T (p - point) of the rows of ``points`` (N, 3) [m], (N,)."""
+        """Signed distances n^T (p - point) (Eq. 4.37).
+
+        Args:
+            points: (N, 3) points [m].
+
+        Returns:
+            (N,) signed distances [m], positive on the allowed side.
+        """
         return (points - self.point) @ self.normal
 
     def clearance_gradient(self, p: np.ndarray) -> tuple[float, np.ndarray]:
-        """(signed distance [m], the normal) at one point ``p`` [m] (Eq. 4.37)."""
+        """Signed distance and gradient at one point (Eq. 4.37).
+
+        Args:
+            p: a point (3,) [m].
+
+        Returns:
+            (n^T (p - point) [m], the unit normal n).
+        """
         return float((p - self.point) @ self.normal), self.normal

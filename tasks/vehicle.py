@@ -24,7 +24,12 @@ _ANGLES = {"roll": 0, "pitch": 1, "yaw": 2}
 
 
 def require_floating(robot: UVMS, name: str) -> None:
-    """Raise unless ``robot`` has a vehicle (vehicle tasks make no sense on a fixed base)."""
+    """Raise a TaskqpError unless ``robot`` has a vehicle (vehicle tasks need a floating UVMS).
+
+    Args:
+        robot: the robot model.
+        name: the task's name, for the error message.
+    """
     if not isinstance(robot, UVMS):
         raise TaskqpError(
             f"a task's first argument must be the robot (robots.UVMS), got {type(robot).__name__}"
@@ -34,7 +39,14 @@ def require_floating(robot: UVMS, name: str) -> None:
 
 
 def wrap_angle(angle):
-    """Angle(s) wrapped to [-pi, pi)."""
+    """Angles wrapped to [-pi, pi).
+
+    Args:
+        angle: an angle or an array of angles [rad].
+
+    Returns:
+        The wrapped angle(s) [rad], as a float64 array.
+    """
     return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
 
 

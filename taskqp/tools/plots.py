@@ -23,7 +23,18 @@ _THRESHOLD_STYLE = {
 def plot_set_based(
     log: SimulationLog, names: Sequence[str], path: str | Path, *, title: str = "", units: str = ""
 ) -> Path:
-    """One panel per set-based task: its value, its thresholds, and shading where it was active."""
+    """One panel per set-based task: its value, its thresholds, and shading where it was active (Fig. 4.21).
+
+    Args:
+        log: the simulation log.
+        names: the set-based tasks to draw.
+        path: the PNG file to write.
+        title: the figure's title.
+        units: the values' unit, for the axis labels.
+
+    Returns:
+        The written path.
+    """
     fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.2 * len(names) + 0.6), sharex=True, squeeze=False)
     for ax, name in zip(axes[:, 0], names):
         ax.plot(log.t, log.values[name][:, 0], color="tab:blue", label=name)
