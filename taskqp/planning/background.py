@@ -113,20 +113,35 @@ class BackgroundPlanner:
             raise TaskqpError(f"the background planner failed to start:\n{getattr(first, 'report', first)}")
 
     def submit(self, observation: Observation) -> None:
-        """Hand a perception message over without waiting."""
+        """Hand a perception message over without waiting.
+
+        Args:
+            observation: the message (the perceived scene, the robot's state, the Delta_T budget).
+        """
         self._requests.put_nowait(observation)
         self.submitted += 1
 
     def poll(self) -> Reply | None:
-        """A reply if one has arrived, else None; never waits."""
+        """A reply if one has arrived; never waits.
+
+        Returns:
+            The :class:`~taskqp.planning.replanning.Reply`, or None.
+        """
         try:
             return self._replies.get_nowait()
         except queue.Empty:
             return None
 
     def wait(self, timeout: float) -> Reply | None:
-        """Wait up to ``timeout`` s for a reply. Only for simulated time, where the simulation
-        has run ahead of the wall clock: the loop's simulated clock is not advanced meanwhile."""
+        """Wait for a reply; only for simulated time, where the simulation has run ahead of the
+        wall clock (the loop's simulated clock is not advanced meanwhile).
+
+        Args:
+            timeout: how long to wait at most [s].
+
+        Returns:
+            The reply, or None after ``timeout``.
+        """
         try:
             return self._replies.get(timeout=timeout)
         except queue.Empty:

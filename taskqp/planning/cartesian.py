@@ -136,8 +136,18 @@ def _clearance_function(scene: Scene, keep_out=()):
 def path_clearance(
     path, scene: Scene, keep_out=(), step: float = DENSE_STEP
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(obstacle clearance, wall clearance) at every point of ``path`` resampled every ``step``
-    [m]: the minimum over obstacles (and keep-out spheres) and over walls, (M,) each."""
+    """Dense, OMPL-independent clearances along a path.
+
+    Args:
+        path: (N, 3) way-points [m].
+        scene: the obstacles and walls.
+        keep_out: :class:`KeepOut` spheres counted as obstacles.
+        step: resampling step [m].
+
+    Returns:
+        (obstacle clearance, wall clearance) [m], (M,) each: at every resampled point the minimum
+        over the obstacles (and keep-out spheres) and over the walls.
+    """
     points = densify(path, step)
     obstacles = scene.obstacle_clearances(points)
     if keep_out:
@@ -158,6 +168,18 @@ class CartesianPlanner:
         self.config = config or CartesianConfig()
 
     def plan(self, start, goal, scene: Scene, *, seed: int = 1, keep_out=()) -> CartesianPath:
+        """Plan, shortcut, re-check and smooth an end-effector path (module doc).
+
+        Args:
+            start: start position (3,) [m].
+            goal: goal position (3,) [m].
+            scene: the obstacles, walls and workspace.
+            seed: OMPL's random seed (a seed gives the same path).
+            keep_out: :class:`KeepOut` spheres the path must avoid.
+
+        Returns:
+            The :class:`CartesianPath`; ``ok`` False with ``status`` saying why when no path is found.
+        """
         cfg = self.config
         start, goal = as_vector(start, 3, "start"), as_vector(goal, 3, "goal")
         clearance = _clearance_function(scene, keep_out)

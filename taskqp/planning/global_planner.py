@@ -94,9 +94,23 @@ class GlobalPlanner:
         seed: int = 1,
         kind: str = "initial",
     ) -> PlanResult:
-        """Plan from joint positions ``q_start`` (end-effector at ``start_position``, default its
-        forward kinematics) to the end-effector position ``goal``; r(t) starts at ``t0`` [s]
-        with speed ``initial_speed`` [m/s] (a re-plan from the planned state at t_B)."""
+        """Plan r(t) to an end-effector position, retrying with new seeds (module doc).
+
+        Args:
+            q_start: start joint positions (n,) [rad].
+            goal: goal end-effector position (3,) [m].
+            scene: the perceived scene.
+            t0: start time of r(t) [s].
+            start_position: the end-effector's start (3,) [m] (default: forward kinematics of
+                ``q_start``).
+            initial_speed: speed at t0 [m/s] (a re-plan from the planned state at t_B).
+            seed: the first attempt's OMPL seed.
+            kind: the trajectory's label ("initial", "replan", "optimised").
+
+        Returns:
+            The :class:`PlanResult`: ``ok``, the checked trajectory, every attempt and its stage times
+            [s], and a failure report.
+        """
         cfg = self.config
         begin = time.perf_counter()
         q_start = as_vector(q_start, self.robot.n_joints, "q_start")

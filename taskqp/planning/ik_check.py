@@ -52,7 +52,15 @@ class IKCheckResult:
 
 
 def safety_margin(thresholds, value: float) -> float:
-    """How far ``value`` lies inside its safety thresholds (negative past one)."""
+    """How far a value lies inside its safety thresholds.
+
+    Args:
+        thresholds: the task's :class:`tasks.Thresholds`.
+        value: the task's value.
+
+    Returns:
+        The distance to the nearer safety threshold, negative past one (task units).
+    """
     margins = []
     if thresholds.lower_safety is not None:
         margins.append(value - thresholds.lower_safety)
@@ -71,6 +79,17 @@ class IKCheck:
         self._lower, self._upper = robot.arm.lower, robot.arm.upper
 
     def run(self, trajectory: Trajectory, scene: Scene, q_start) -> IKCheckResult:
+        """Simulate STPIK along a candidate trajectory (module doc).
+
+        Args:
+            trajectory: the candidate r(t).
+            scene: the scene it was planned in.
+            q_start: the start joint positions (n,) [rad].
+
+        Returns:
+            The :class:`IKCheckResult`: ``ok`` or the reason and time [s] of the failure, the planned
+            joint motion and watched points, the tightest safety margins and the run time [s].
+        """
         cfg = self.config
         begin = time.perf_counter()
         built = build_suite(self.robot, self.suite, scene, trajectory)

@@ -262,9 +262,28 @@ def run_combined(
     seed: int = 1,
     progress=None,
 ) -> RunResult:
-    """Plan r(t) on the scene perceived at t = 0, then run the local loop on it with (or, for
-    a static scene, without) the background planner. ``robot_factory`` rebuilds ``robot`` in
-    the planner's process (required with ``background``)."""
+    """Plan r(t) on the scene perceived at t = 0, then run the local loop on it with (or, for a
+    static scene, without) the background planner.
+
+    Args:
+        robot: the robot model.
+        suite: the §5.2 task suite.
+        perception: the scripted perception stream.
+        q_start: start joint positions (n,) [rad].
+        goal: goal end-effector position (3,) [m].
+        robot_factory: a picklable function returning ``robot``, rebuilt in the planner's
+            process (required with ``background``).
+        planner_config: the global planner's settings.
+        replan_config: Algorithm 2's settings.
+        loop_config: the local loop's settings (clock, dt [s], duration [s], ...).
+        background: run the background re-planner.
+        seed: the initial plan's OMPL seed.
+        progress: a progress callback (done, total, label).
+
+    Returns:
+        The :class:`RunResult`: the initial plan, the simulation log, the trajectories, the
+        hand-overs and the planner's replies.
+    """
     loop = loop_config or LoopConfig()
     if loop.clock not in CLOCKS:
         raise TaskqpError(f"clock must be one of {CLOCKS}, got {loop.clock!r}")
@@ -322,7 +341,20 @@ def run_stpik_alone(
     dt: float = 0.01,
 ) -> tuple[SimulationLog, SuiteTasks]:
     """The local planner without a global one (the baseline of §5.1): the same hierarchy
-    tracking the straight segment to the goal with the same time law."""
+    tracking the straight segment to the goal with the same time law.
+
+    Args:
+        robot: the robot model.
+        suite: the §5.2 task suite.
+        perception: the scripted perception stream.
+        q_start: start joint positions (n,) [rad].
+        goal: goal end-effector position (3,) [m].
+        duration: simulated time [s].
+        dt: the loop's sampling time [s].
+
+    Returns:
+        (the simulation log, the suite's tasks).
+    """
     state = robot.state(q=q_start)
     start = robot.frame_pose(state)[0].copy()
     reference = time_parametrise(np.array([start, np.asarray(goal, float)]))

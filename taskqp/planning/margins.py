@@ -18,9 +18,18 @@ SAFETY_TOLERANCE = 0.005
 
 
 def constraint_report(log: SimulationLog, tasks: SuiteTasks, tolerance: float = SAFETY_TOLERANCE) -> dict:
-    """Per set-based task: its minimum (lower-bounded distances) or extreme values; the samples
-    past a physical threshold (``violations``) and past a safety threshold by more than
-    ``tolerance`` (``safety_intrusions``), and the deepest intrusion past safety."""
+    """Constraint margins of a run from its logged task values.
+
+    Args:
+        log: the simulation log.
+        tasks: the suite the run used.
+        tolerance: depth past a safety threshold still counted as at it [m or rad].
+
+    Returns:
+        ``minimum`` per set-based task (its minimum, or [min, max] for two-sided tasks),
+        ``violations`` (samples past a physical threshold), ``safety_intrusions`` (samples past
+        a safety threshold by more than ``tolerance``) and ``deepest_past_safety``.
+    """
     minimum, deepest = {}, 0.0
     physical_any = np.zeros(log.t.shape[0], dtype=bool)
     safety_any = np.zeros(log.t.shape[0], dtype=bool)
@@ -57,9 +66,18 @@ def constraint_report(log: SimulationLog, tasks: SuiteTasks, tolerance: float = 
 def clearance_history(
     robot: UVMS, log: SimulationLog, perception: ScriptedPerception, points: tuple[RobotPoint, ...]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(obstacles, walls): (T, k) clearances of each watched point from the nearest perceived
-    obstacle and from the nearest wall at each logged time, recomputed from the logged joint
-    positions (NaN where there is nothing to be near)."""
+    """Clearances recomputed from the logged joint positions against the perceived scene.
+
+    Args:
+        robot: the robot model.
+        log: the simulation log.
+        perception: the perception stream the run saw.
+        points: the watched points.
+
+    Returns:
+        (obstacles, walls): (T, k) clearances [m] of each point from the nearest perceived
+        obstacle and from the nearest wall at each logged time (NaN where there is none).
+    """
     kinematics = PointKinematics(robot, points)
     obstacles = np.full((log.t.shape[0], len(points)), np.nan)
     walls = np.full_like(obstacles, np.nan)
@@ -74,12 +92,29 @@ def clearance_history(
 
 
 def joint_range_ok(robot: UVMS, log: SimulationLog) -> bool:
-    """True when every logged joint position stayed within the arm's mechanical limits."""
+    """Whether every logged joint position stayed within the arm's mechanical limits.
+
+    Args:
+        robot: the robot model.
+        log: the simulation log.
+
+    Returns:
+        True when no joint left its range.
+    """
     return bool(np.all((log.q >= robot.arm.lower) & (log.q <= robot.arm.upper)))
 
 
 def reached(log: SimulationLog, goal, tolerance: float) -> float | None:
-    """The first logged time the end-effector is within ``tolerance`` [m] of ``goal`` and stays."""
+    """When the end-effector reached the goal for good.
+
+    Args:
+        log: the simulation log (with an ``ee_position`` task).
+        goal: the goal position (3,) [m].
+        tolerance: the radius counted as reached [m].
+
+    Returns:
+        The first logged time [s] from which it stays within ``tolerance``, or None.
+    """
     error = np.linalg.norm(log.values["ee_position"] - np.asarray(goal, float), axis=1)
     inside = error < tolerance
     if not inside[-1]:

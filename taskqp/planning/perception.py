@@ -37,6 +37,14 @@ class ObstacleTrack:
         object.__setattr__(self, "keyframes", frames)
 
     def centre_at(self, t: float) -> np.ndarray:
+        """The obstacle's centre at a time (linear between keyframes, held outside them).
+
+        Args:
+            t: time [s].
+
+        Returns:
+            The centre (3,) [m].
+        """
         if not self.keyframes:
             return self.obstacle.centre
         times = np.array([k[0] for k in self.keyframes])
@@ -44,7 +52,11 @@ class ObstacleTrack:
         return np.array([np.interp(t, times, centres[:, axis]) for axis in range(3)])
 
     def moving_between(self) -> tuple[float, float] | None:
-        """(first, last) keyframe time, or None for a static obstacle."""
+        """When the obstacle moves.
+
+        Returns:
+            (first, last) keyframe time [s], or None for a static obstacle.
+        """
         return (self.keyframes[0][0], self.keyframes[-1][0]) if len(self.keyframes) > 1 else None
 
 
@@ -68,7 +80,14 @@ class ScriptedPerception:
         return self.base.obstacle_names + tuple(t.obstacle.name for t in self.tracks)
 
     def scene_at(self, t: float) -> Scene:
-        """The perceived scene at time ``t`` [s]."""
+        """The perceived scene at a time.
+
+        Args:
+            t: time [s].
+
+        Returns:
+            The :class:`Scene`: the base scene plus every track that has appeared, at its position.
+        """
         seen = tuple(
             track.obstacle.moved_to(track.centre_at(t)) for track in self.tracks if t >= track.appears_at
         )

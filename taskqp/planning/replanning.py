@@ -81,8 +81,17 @@ class ReplanConfig:
 def find_violation(
     trajectory: Trajectory, scene: Scene, t_from: float, minimum: dict[str, float]
 ) -> Violation | None:
-    """The first planned time >= ``t_from`` at which a watched point of the planned motion
-    (``trajectory.plan_points``) comes closer to an obstacle of ``scene`` than ``minimum[point]``."""
+    """The first predicted violation of the planned motion against a perceived scene.
+
+    Args:
+        trajectory: the current r(t), with its planned watched points (IK-check).
+        scene: the perceived scene.
+        t_from: check from this planned time on [s].
+        minimum: per watched point, the clearance [m] it must keep from every obstacle.
+
+    Returns:
+        The first :class:`Violation` at a planned time >= ``t_from``, or None.
+    """
     plan_t, plan_points = trajectory.plan_t, trajectory.plan_points
     if plan_t is None or plan_points is None or not scene.obstacles:
         return None
@@ -111,6 +120,11 @@ class DeltaTEstimator:
     samples: list[float] = field(default_factory=list)
 
     def add(self, planning_time_s: float) -> None:
+        """Record a measured planning time.
+
+        Args:
+            planning_time_s: the time a plan took [s].
+        """
         self.samples.append(float(planning_time_s))
 
     @property
@@ -140,9 +154,16 @@ class Replanner:
         self.minimum = {p: accepted + self.config.replan_margin for p in points}
 
     def handle(self, obs: Observation) -> Reply:
-        """Algorithm 2, one pass: check the current r(t) against the perception (and the robot
-        against r(t)); re-plan from the planned state at t_B on a violation, from the actual
-        state on a deviation, else try to optimise."""
+        """Algorithm 2, one pass: check the current r(t) against the perception (and the robot against
+        r(t)); re-plan from the planned state at t_B on a violation, from the actual state on a
+        deviation, else try to optimise.
+
+        Args:
+            obs: the perception message sent at t_A.
+
+        Returns:
+            The :class:`Reply` (its ``kind`` says what was decided).
+        """
         current = self.current
         t_B = obs.t + obs.delta_t
         if obs.goal_reached:

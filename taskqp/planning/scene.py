@@ -36,6 +36,14 @@ class Workspace:
         object.__setattr__(self, "high", high)
 
     def contains(self, points: np.ndarray) -> np.ndarray:
+        """Which points lie inside the bounds.
+
+        Args:
+            points: (..., 3) points [m].
+
+        Returns:
+            Booleans shaped like ``points`` without its last axis.
+        """
         return np.all((points >= self.low) & (points <= self.high), axis=-1)
 
 
@@ -62,11 +70,26 @@ class Scene:
         return tuple(o.name for o in self.obstacles)
 
     def obstacle(self, name: str) -> Solid | None:
-        """The obstacle called ``name``, or None when it is not in this snapshot (not perceived)."""
+        """An obstacle by name.
+
+        Args:
+            name: the obstacle's name.
+
+        Returns:
+            The shape, or None when it is not in this snapshot (not perceived).
+        """
         return self._by_name.get(name)
 
     def moved(self, name: str, centre) -> Scene:
-        """The same scene with obstacle ``name`` moved to ``centre``."""
+        """The same scene with one obstacle moved.
+
+        Args:
+            name: the obstacle's name (an unknown one raises a TaskqpError).
+            centre: its new centre (3,) [m].
+
+        Returns:
+            The new :class:`Scene` (this one is unchanged).
+        """
         if name not in self._by_name:
             raise TaskqpError(
                 f"no obstacle named {name!r}; obstacles: {', '.join(self.obstacle_names) or '(none)'}"
@@ -76,14 +99,28 @@ class Scene:
         )
 
     def obstacle_clearances(self, points) -> np.ndarray:
-        """(N, n_obstacles) signed clearances of ``points`` (N, 3) [m]."""
+        """Signed clearances of points from every obstacle.
+
+        Args:
+            points: (N, 3) points [m].
+
+        Returns:
+            (N, n_obstacles) clearances [m] ((N, 0) of inf without obstacles).
+        """
         points = np.atleast_2d(np.asarray(points, dtype=float))
         if not self.obstacles:
             return np.full((points.shape[0], 0), np.inf)
         return np.stack([o.clearance(points) for o in self.obstacles], axis=1)
 
     def wall_clearances(self, points) -> np.ndarray:
-        """(N, n_walls) signed clearances of ``points`` (N, 3) from the walls [m]."""
+        """Signed clearances of points from every wall.
+
+        Args:
+            points: (N, 3) points [m].
+
+        Returns:
+            (N, n_walls) clearances [m] ((N, 0) of inf without walls).
+        """
         points = np.atleast_2d(np.asarray(points, dtype=float))
         if not self.walls:
             return np.full((points.shape[0], 0), np.inf)
@@ -98,17 +135,35 @@ class SceneView:
         self.scene = scene
 
     def update(self, scene: Scene) -> None:
-        """Show the tasks ``scene`` from the next evaluation on."""
+        """Show the tasks another snapshot from the next evaluation on.
+
+        Args:
+            scene: the new perceived scene.
+        """
         self.scene = scene
 
     def obstacle(self, name: str) -> Solid | None:
-        """The obstacle ``name`` of the current snapshot, or None (not perceived)."""
+        """An obstacle of the current snapshot.
+
+        Args:
+            name: the obstacle's name.
+
+        Returns:
+            The shape, or None (not perceived).
+        """
         return self.scene.obstacle(name)
 
 
 def densify(points, step: float) -> np.ndarray:
-    """The polyline through ``points`` (N, 3) resampled so that consecutive points are at most
-    ``step`` apart (vertices kept): the input of dense, OMPL-independent path checks."""
+    """A polyline resampled for dense, OMPL-independent path checks.
+
+    Args:
+        points: (N, 3) vertices [m].
+        step: the largest spacing [m].
+
+    Returns:
+        (M, 3) points, vertices kept, consecutive points at most ``step`` apart.
+    """
     points = np.atleast_2d(np.asarray(points, dtype=float))
     step = as_scalar(step, "step", positive=True)
     pieces = [points[:1]]

@@ -37,7 +37,11 @@ class Limits:
     gain: float = 1.0
 
     def options(self) -> dict:
-        """Keyword arguments of the distance tasks (:class:`tasks.ObstacleDistance`, ...)."""
+        """Keyword arguments of the distance tasks (:class:`tasks.ObstacleDistance`, ...).
+
+        Returns:
+            ``minimum``, ``activation_margin``, ``physical`` [m] and ``gain`` [1/s].
+        """
         return {
             "minimum": self.safety,
             "activation_margin": self.activation_margin,
@@ -74,13 +78,25 @@ class TaskSuite:
 
     @classmethod
     def named(cls, name: str) -> TaskSuite:
-        """The campaign's task sets, from the end-effector alone to the whole §5.2 suite."""
+        """The campaign's task sets, from the end-effector alone to the whole §5.2 suite.
+
+        Args:
+            name: one of :data:`SUITES` ("ee", "ee+joints", "ee+joints+obstacles", "full").
+
+        Returns:
+            The :class:`TaskSuite`.
+        """
         try:
             return SUITES[name]
         except KeyError:
             raise TaskqpError(f"unknown task suite {name!r}; available: {', '.join(SUITES)}") from None
 
     def point_names(self) -> tuple[str, ...]:
+        """The watched points' names.
+
+        Returns:
+            The names, in the order of ``points``.
+        """
         return tuple(p.name for p in self.points)
 
 
@@ -124,21 +140,35 @@ class SuiteTasks:
         self._shapes: _ShapeTable | None = None
 
     def set_based(self):
-        """Every set-based task of the suite."""
+        """Every set-based task of the suite.
+
+        Returns:
+            The joint limits, then the obstacle, wall and self-hit tasks.
+        """
         return list(self._culled)
 
     def set_scene(self, scene: Scene) -> None:
-        """Show the tasks a new perceived scene (obstacles not in it are left out by refresh)."""
+        """Show the tasks a new perceived scene (obstacles not in it are left out by :meth:`refresh`).
+
+        Args:
+            scene: the perceived scene.
+        """
         if scene is self.view.scene and self._shapes is not None:
             return
         self.view.update(scene)
         self._shapes = _ShapeTable(scene, [name for _, name in self.obstacle])
 
     def refresh(self, state) -> None:
-        """Enable exactly the set-based tasks at or past their activation threshold (Eq. 4.1)
-        and disable the others (§4.3.2). STPIK leaves an inactive set-based task out of every
-        branch, so this changes no solution; it only spares the solver evaluating tasks that
-        cannot act (the distances are computed here for all tasks at once)."""
+        """Enable exactly the set-based tasks at or past their activation threshold (Eq. 4.1) and
+        disable the others (§4.3.2).
+
+        STPIK leaves an inactive set-based task out of every branch, so this changes no solution; it
+        only spares the solver evaluating tasks that cannot act (the distances are computed here for
+        all tasks at once).
+
+        Args:
+            state: the robot state.
+        """
         if self._shapes is None:
             raise TaskqpError("SuiteTasks.refresh: show the tasks a scene first (set_scene)")
         positions = self.kinematics.evaluate(state)[0]
@@ -194,9 +224,19 @@ def _or(value, default: float) -> float:
 
 
 def build_suite(robot: UVMS, suite: TaskSuite, scene: Scene, reference, *, obstacle_names=None) -> SuiteTasks:
-    """The §5.2 hierarchy for ``scene``; the end-effector tracks ``reference`` (a callable
-    t -> (p_d, pdot_d), e.g. a planned trajectory, or a fixed goal). ``obstacle_names``: every
-    obstacle that may ever be perceived (default: those of ``scene``)."""
+    """The §5.2 hierarchy for a scene.
+
+    Args:
+        robot: the robot model.
+        suite: which tasks and thresholds.
+        scene: the perceived scene (its walls are fixed; its obstacles are read at every step).
+        reference: what the end-effector tracks: a callable t -> (p_d [m], pdot_d [m/s]), e.g. a
+            planned trajectory, or a fixed goal (3,) [m].
+        obstacle_names: every obstacle that may ever be perceived (default: those of ``scene``).
+
+    Returns:
+        The :class:`SuiteTasks`: the hierarchy and its tasks grouped by family.
+    """
     kinematics = PointKinematics(robot, suite.points)
     view = SceneView(scene)
     names = scene.obstacle_names if obstacle_names is None else tuple(obstacle_names)

@@ -65,8 +65,15 @@ class TrapezoidalProfile:
         return float(s[0]), float(sdot[0])
 
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(s, s_dot) at every time of the array ``t`` [s] (before 0: at rest at 0 with the
-        initial speed; after the end: at rest at the end)."""
+        """The profile at many times.
+
+        Args:
+            t: times [s] from the profile's start.
+
+        Returns:
+            (s [m], s_dot [m/s]) shaped like ``t``; before 0 at rest at 0 with the initial speed,
+            after the end at rest at the end.
+        """
         v0, peak, a_up, a_down, cruise = self._phases
         t1 = (peak - v0) / a_up
         t2 = t1 + cruise
@@ -140,7 +147,14 @@ class Trajectory:
         ] + w * self.velocities[k + 1]
 
     def planned_q(self, t: float) -> np.ndarray:
-        """The joint positions the IK-check planned at time t (linear between its samples)."""
+        """The joint positions the IK-check planned (linear between its samples).
+
+        Args:
+            t: time [s].
+
+        Returns:
+            The joint positions (n,) [rad]; a trajectory not checked yet raises a TaskqpError.
+        """
         if self.plan_q is None or self.plan_t is None:
             raise TaskqpError("this trajectory has not been through the IK-check: no planned joint motion")
         return np.array([np.interp(t, self.plan_t, self.plan_q[:, j]) for j in range(self.plan_q.shape[1])])
@@ -155,9 +169,21 @@ def time_parametrise(
     t0: float = 0.0,
     initial_speed: float = 0.0,
 ) -> Trajectory:
-    """r(t) along the polyline ``path`` (N, 3) with a :class:`TrapezoidalProfile`, sampled every
-    ``dt`` [s] from ``t0``: positions by arc length, velocities s_dot times the segment's unit
-    tangent (§5.1.3: "an interpolation ... with a specific desired sampling time T_s")."""
+    """r(t) along a polyline with a :class:`TrapezoidalProfile` (§5.1.3: "an interpolation ...
+    with a specific desired sampling time T_s"): positions by arc length, velocities s_dot times
+    the segment's unit tangent.
+
+    Args:
+        path: (N, 3) way-points [m].
+        cruise_speed: the profile's cruise speed [m/s].
+        acceleration: its acceleration [m/s^2].
+        dt: sampling time [s].
+        t0: start time [s].
+        initial_speed: speed at t0 [m/s].
+
+    Returns:
+        The sampled :class:`Trajectory`.
+    """
     path = np.atleast_2d(np.asarray(path, dtype=float))
     if path.ndim != 2 or path.shape[1] != 3 or path.shape[0] < 2:
         raise TaskqpError(f"path must be an (N >= 2, 3) array of positions, got shape {path.shape}")
