@@ -14,7 +14,7 @@ from robots.errors import TaskqpError
 class RigidBody:
     """Mass [kg], inertia about the centre of gravity [kg m^2] and r_G in the body frame [m].
 
-    The default is the BlueROV2 Heavy of von Benzon et al. 2022, Table A1 (vehicles.md).
+    The default is the BlueROV2 Heavy of von Benzon et al. 2022, Table A1.
     Any object with ``mass``, ``inertia`` (3x3) and ``r_g`` (3,) works where a vehicle is asked.
     """
 
@@ -24,7 +24,15 @@ class RigidBody:
 
 
 def vehicle_inertia(vehicle) -> pin.Inertia:
-    """Pinocchio inertia of a vehicle-like object (see :class:`RigidBody`)."""
+    """Pinocchio inertia of a vehicle-like object (see :class:`RigidBody`).
+
+    Args:
+        vehicle: anything with ``mass`` [kg], ``inertia`` [kg m^2] (3x3, or its diagonal) and
+            ``r_g`` (3,) [m], the centre of gravity in the body frame.
+
+    Returns:
+        The ``pinocchio.Inertia``.
+    """
     try:
         mass = float(vehicle.mass)
         inertia = np.asarray(vehicle.inertia, dtype=float)

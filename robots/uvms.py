@@ -58,7 +58,15 @@ class UVMS:
 
     @classmethod
     def fixed_base(cls, arm: Arm, mount: pin.SE3 | None = None) -> UVMS:
-        """The arm alone, its base frame 0 at ``mount`` in the inertial frame (thesis' Jaco2 mock-up)."""
+        """The arm alone, its base frame 0 at ``mount`` in the inertial frame (the thesis' Jaco2 mock-up).
+
+        Args:
+            arm: the arm.
+            mount: frame 0 in the inertial frame (a ``pinocchio.SE3`` or a 4x4 matrix [m]; identity).
+
+        Returns:
+            The fixed-base :class:`UVMS` (nv = n).
+        """
         return cls(arm, mount=mount, floating=False)
 
     # ----------------------------------------------------------------- sizes and names
@@ -81,6 +89,14 @@ class UVMS:
         return list(self._frame_ids)
 
     def frame_id(self, frame: str) -> int:
+        """Pinocchio's id of a frame.
+
+        Args:
+            frame: a frame name ("ee", "jointN", "linkN", "base", "vehicle").
+
+        Returns:
+            The id; an unknown name raises a TaskqpError listing the valid ones.
+        """
         try:
             return self._frame_ids[frame]
         except (KeyError, TypeError):
@@ -94,7 +110,17 @@ class UVMS:
 
     # ----------------------------------------------------------------- states
     def state(self, position=None, rpy=None, q=None, *, quaternion=None) -> State:
-        """A state; any argument omitted means zero (identity attitude)."""
+        """A state; any argument omitted means zero (identity attitude).
+
+        Args:
+            position: vehicle position (3,) [m], inertial NED (floating robots only).
+            rpy: vehicle roll, pitch, yaw [rad] (or give ``quaternion``).
+            q: joint positions (n,) [rad].
+            quaternion: vehicle attitude [eta, eps].
+
+        Returns:
+            The :class:`robots.State`.
+        """
         q = np.zeros(self.n_joints) if q is None else as_vector(q, self.n_joints, "q")
         if not self.floating:
             if position is not None or rpy is not None or quaternion is not None:
@@ -110,12 +136,26 @@ class UVMS:
         return State(position, quaternion, q, floating=True)
 
     def configuration(self, state: State) -> np.ndarray:
-        """Pinocchio configuration vector of ``state`` (quaternion stored x, y, z, w)."""
+        """Pinocchio configuration vector of a state (quaternion stored x, y, z, w).
+
+        Args:
+            state: a state of this robot.
+
+        Returns:
+            The configuration (nq,).
+        """
         self._check_state(state)
         return state.configuration
 
     def state_from_configuration(self, configuration) -> State:
-        """Inverse of :meth:`configuration`."""
+        """Inverse of :meth:`configuration`.
+
+        Args:
+            configuration: a Pinocchio configuration (nq,).
+
+        Returns:
+            The :class:`robots.State`.
+        """
         configuration = as_vector(configuration, self.model.nq, "configuration")
         if not self.floating:
             return State(np.zeros(3), IDENTITY_QUATERNION, configuration, floating=False)
@@ -123,7 +163,16 @@ class UVMS:
         return State(configuration[:3], np.array([w, x, y, z]), configuration[7:], floating=True)
 
     def integrate(self, state: State, zeta, dt: float) -> State:
-        """The state after applying the constant velocity zeta for dt seconds, on SE(3) x R^n."""
+        """The state after applying a constant velocity, on SE(3) x R^n.
+
+        Args:
+            state: the start state.
+            zeta: velocity (nv,) [m/s, rad/s] (body-frame vehicle twist, Eq. 2.15, then joint rates).
+            dt: duration [s].
+
+        Returns:
+            The new state.
+        """
         self._check_state(state)
         zeta = as_vector(zeta, self.nv, "zeta")
         dt = as_scalar(dt, "dt")
@@ -138,12 +187,26 @@ class UVMS:
         return State._trusted(configuration[:3], quaternion, configuration[7:], True)
 
     def neutral_state(self) -> State:
+        """The zero state (vehicle at the origin, identity attitude, joints at 0).
+
+        Returns:
+            The :class:`robots.State`.
+        """
         return self.state()
 
     def random_state(
         self, rng: np.random.Generator, *, joint_range: float = np.pi, position_range: float = 1.0
     ) -> State:
-        """A random state: joints uniform within their limits (or +-joint_range when continuous)."""
+        """A random state: joints uniform within their limits (or +-joint_range when continuous).
+
+        Args:
+            rng: the random generator.
+            joint_range: the range of continuous joints [rad].
+            position_range: the vehicle position's range per axis [m] (attitude uniform on SO(3)).
+
+        Returns:
+            The :class:`robots.State`.
+        """
         lower = np.maximum(self.arm.lower, -joint_range)
         upper = np.minimum(self.arm.upper, joint_range)
         q = rng.uniform(lower, upper)
@@ -174,8 +237,16 @@ class UVMS:
         self._cached_state = state
 
     def frame_pose(self, state: State, frame: str = "ee", point=None) -> tuple[np.ndarray, np.ndarray]:
-        """(p_I, R_I): position [m] and orientation of ``frame`` (or of ``point`` fixed on it,
-        given in the frame's own coordinates) in the inertial frame."""
+        """Pose of a frame, or of a point fixed on it, in the inertial frame.
+
+        Args:
+            state: the robot state.
+            frame: the frame's name.
+            point: an offset (3,) [m] in the frame's coordinates, or None (the origin).
+
+        Returns:
+            (p_I (3,) [m], R_I (3, 3)).
+        """
         frame_id = self.frame_id(frame)
         if state is not self._cached_state:
             self._update(state)
@@ -185,8 +256,16 @@ class UVMS:
         return H[:3, 3] + H[:3, :3] @ as_vector(point, 3, "point"), H[:3, :3]
 
     def frame_jacobian(self, state: State, frame: str = "ee", point=None) -> np.ndarray:
-        """6 x nv Jacobian [J_pos; J_or] of ``frame`` (or a point on it) in the inertial frame,
-        Eq. (2.33)-(2.35)."""
+        """Jacobian [J_pos; J_or] of a frame (or a point on it) in the inertial frame, Eq. (2.33)-(2.35).
+
+        Args:
+            state: the robot state.
+            frame: the frame's name.
+            point: an offset (3,) [m] in the frame's coordinates, or None.
+
+        Returns:
+            (6, nv), mapping zeta to the inertial linear [m/s] and angular [rad/s] velocity.
+        """
         frame_id = self.frame_id(frame)
         if state is not self._cached_state:
             self._update(state)
@@ -197,11 +276,29 @@ class UVMS:
         return jacobian
 
     def point_position(self, state: State, frame: str, point=None) -> np.ndarray:
-        """Inertial position [m] of a point fixed on ``frame``."""
+        """Inertial position of a point fixed on a frame.
+
+        Args:
+            state: the robot state.
+            frame: the frame's name.
+            point: an offset (3,) [m], or None.
+
+        Returns:
+            The position (3,) [m].
+        """
         return self.frame_pose(state, frame, point)[0]
 
     def point_jacobian(self, state: State, frame: str, point=None) -> np.ndarray:
-        """3 x nv linear-velocity Jacobian of a point fixed on ``frame``."""
+        """Linear-velocity Jacobian of a point fixed on a frame.
+
+        Args:
+            state: the robot state.
+            frame: the frame's name.
+            point: an offset (3,) [m], or None.
+
+        Returns:
+            (3, nv).
+        """
         return self.frame_jacobian(state, frame, point)[:3]
 
     def points_kinematics(
@@ -269,18 +366,42 @@ class UVMS:
                 jacobians[i] = J[:3] - skew(offset_I) @ J[3:]
 
     def arm_jacobian(self, state: State, frame: str = "ee") -> np.ndarray:
-        """6 x n arm-only Jacobian [J_pos,arm; J_or,arm] (Eq. 4.35), inertial-frame aligned."""
+        """Arm-only Jacobian [J_pos,arm; J_or,arm] (Eq. 4.35), inertial-frame aligned.
+
+        Args:
+            state: the robot state.
+            frame: the frame's name.
+
+        Returns:
+            (6, n).
+        """
         return self.frame_jacobian(state, frame)[:, self.arm_slice]
 
     def manipulability(self, state: State, frame: str = "ee") -> float:
-        """w = sqrt(det(J_arm J_arm^T)), Eq. (4.34), computed as the product of J_arm's
-        singular values (also valid when the arm has fewer than 6 joints)."""
+        """w = sqrt(det(J_arm J_arm^T)), Eq. (4.34), computed as the product of J_arm's singular
+        values (also valid when the arm has fewer than 6 joints).
+
+        Args:
+            state: the robot state.
+            frame: the frame whose arm Jacobian is used.
+
+        Returns:
+            w (>= 0; units of J_arm's singular values multiplied).
+        """
         return float(np.prod(np.linalg.svd(self.arm_jacobian(state, frame), compute_uv=False)))
 
     def manipulability_gradient(self, state: State, frame: str = "ee") -> np.ndarray:
-        """dw/dq (n,), analytic: dw = sum_j (prod_{l != j} s_l) u_j^T dJ v_j over the
-        singular triplets of J_arm, with dJ/dq_k from the kinematic Hessian. Finite at
-        singular configurations (a one-sided derivative there)."""
+        """dw/dq, analytic: dw = sum_j (prod_{l != j} s_l) u_j^T dJ v_j over the singular triplets of
+        J_arm, with dJ/dq_k from the kinematic Hessian. Finite at singular configurations (a one-sided
+        derivative there).
+
+        Args:
+            state: the robot state.
+            frame: the frame whose arm Jacobian is used.
+
+        Returns:
+            dw/dq (n,) [w per rad].
+        """
         jacobian = self.arm_jacobian(state, frame)
         hessian = self.arm_jacobian_derivative(state, frame)
         U, s, Vt = np.linalg.svd(jacobian, full_matrices=False)
@@ -291,10 +412,17 @@ class UVMS:
         return ds @ others
 
     def arm_jacobian_derivative(self, state: State, frame: str = "ee") -> np.ndarray:
-        """H[k] = d J_arm / d q_k (n x 6 x n), for the world-aligned arm Jacobian of ``frame``.
+        """H[k] = d J_arm / d q_k for the world-aligned arm Jacobian of a frame.
 
-        With S_i = (v_i, w_i) the world-frame screw of joint i: dS_i/dq_k = ad(S_k) S_i for
-        k < i, else 0; the frame point p moves with dp/dq_k = v_k + w_k x p.
+        With S_i = (v_i, w_i) the world-frame screw of joint i: dS_i/dq_k = ad(S_k) S_i for k < i,
+        else 0; the frame point p moves with dp/dq_k = v_k + w_k x p.
+
+        Args:
+            state: the robot state.
+            frame: the frame's name.
+
+        Returns:
+            H (n, 6, n).
         """
         frame_id = self.frame_id(frame)
         if state is not self._cached_state:
@@ -335,5 +463,13 @@ def _as_se3(mount) -> pin.SE3:
 def mount_from(
     position: Sequence[float] = (0.0, 0.0, 0.0), rpy: Sequence[float] = (0.0, 0.0, 0.0)
 ) -> pin.SE3:
-    """The arm base frame 0 in the body frame, from a position [m] and roll-pitch-yaw [rad]."""
+    """The arm base frame 0 in the body frame, from a position and roll-pitch-yaw.
+
+    Args:
+        position: frame 0's origin in the body frame (3,) [m].
+        rpy: its roll, pitch, yaw [rad].
+
+    Returns:
+        The ``pinocchio.SE3``.
+    """
     return pin.SE3(rpy_to_rotation(rpy), as_vector(position, 3, "mount position"))

@@ -10,7 +10,16 @@ QUATERNION_NORM_TOLERANCE = 1e-6
 
 
 def as_vector(value, size: int | None, name: str) -> np.ndarray:
-    """Return ``value`` as a finite float64 vector of length ``size`` (any length if None)."""
+    """``value`` as a finite float64 vector.
+
+    Args:
+        value: anything numpy turns into a 1-D array.
+        size: the required length (None: any).
+        name: what it is, for the error message.
+
+    Returns:
+        The array; bad input raises a TaskqpError naming ``name``.
+    """
     try:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as err:
@@ -26,7 +35,16 @@ def as_vector(value, size: int | None, name: str) -> np.ndarray:
 
 
 def as_matrix(value, shape: tuple[int, int], name: str) -> np.ndarray:
-    """Return ``value`` as a finite float64 matrix of the given shape."""
+    """``value`` as a finite float64 matrix.
+
+    Args:
+        value: anything numpy turns into an array.
+        shape: the required shape.
+        name: what it is, for the error message.
+
+    Returns:
+        The array; bad input raises a TaskqpError naming ``name``.
+    """
     try:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as err:
@@ -39,7 +57,17 @@ def as_matrix(value, shape: tuple[int, int], name: str) -> np.ndarray:
 
 
 def as_scalar(value, name: str, *, positive: bool = False, nonnegative: bool = False) -> float:
-    """Return ``value`` as a finite float, optionally required > 0 or >= 0."""
+    """``value`` as a finite float.
+
+    Args:
+        value: a number.
+        name: what it is, for the error message.
+        positive: require > 0.
+        nonnegative: require >= 0.
+
+    Returns:
+        The float; bad input raises a TaskqpError naming ``name``.
+    """
     try:
         number = float(value)
     except (TypeError, ValueError) as err:
@@ -54,10 +82,17 @@ def as_scalar(value, name: str, *, positive: bool = False, nonnegative: bool = F
 
 
 def as_unit_quaternion(value, name: str = "quaternion") -> np.ndarray:
-    """Return a scalar-first unit quaternion [eta, eps] with eta >= 0 (thesis §2.2.2).
+    """A scalar-first unit quaternion [eta, eps] with eta >= 0 (thesis §2.2.2).
 
-    A norm off by more than ``QUATERNION_NORM_TOLERANCE`` is an error (not silently
-    normalised); within it the quaternion is renormalised.
+    A norm off by more than ``QUATERNION_NORM_TOLERANCE`` is an error (not silently normalised);
+    within it the quaternion is renormalised.
+
+    Args:
+        value: 4 numbers [eta, eps_x, eps_y, eps_z].
+        name: what it is, for the error message.
+
+    Returns:
+        The normalised quaternion (4,), sign chosen so that eta >= 0.
     """
     quaternion = as_vector(value, 4, name)
     norm = float(np.linalg.norm(quaternion))

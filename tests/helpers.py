@@ -4,7 +4,7 @@ import numpy as np
 
 import robots
 
-#: Tolerances named once (STYLE.md, practice 10).
+#: Tolerances named once.
 FD_STEP = 1e-6
 FD_TOL = 1e-6
 N_RANDOM_CONFIGURATIONS = 20

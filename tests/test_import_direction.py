@@ -1,4 +1,4 @@
-"""Imports point one way only: robots <- tasks <- taskqp <- experiments (DESIGN.md)."""
+"""Imports point one way only: robots <- tasks <- taskqp <- experiments (docs/architecture.md)."""
 
 import ast
 from pathlib import Path

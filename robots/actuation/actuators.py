@@ -22,12 +22,40 @@ class DirectWrench:
     n_inputs = 6
 
     def command(self, tau_c: np.ndarray) -> tuple[np.ndarray, float]:
+        """Allocate a controller's wrench to this actuation's input.
+
+        Args:
+            tau_c: the commanded wrench (6,) [N, N m].
+
+        Returns:
+            (u, saturated count): the input (the wrench itself) and how many of its entries were
+            saturated.
+        """
         return tau_c, 0.0
 
     def wrench(self, state: np.ndarray, u: np.ndarray, nu_r: np.ndarray) -> np.ndarray:
+        """The wrench this actuation puts on the hull.
+
+        Args:
+            state: the actuators' states (none).
+            u: the input (the wrench [N, N m]).
+            nu_r: the relative twist (6,) [m/s, rad/s].
+
+        Returns:
+            tau_v (6,) [N, N m].
+        """
         return u
 
     def state_derivative(self, state: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The actuators' state derivative.
+
+        Args:
+            state: the actuators' states (none).
+            u: the input (the wrench).
+
+        Returns:
+            An empty array: no actuator states.
+        """
         return _EMPTY
 
     def __repr__(self) -> str:
@@ -46,15 +74,43 @@ class IdealThrusters:
         self.n_inputs = layout.count
 
     def command(self, tau_c: np.ndarray) -> tuple[np.ndarray, float]:
+        """Allocate a controller's wrench to this actuation's input.
+
+        Args:
+            tau_c: the commanded wrench (6,) [N, N m].
+
+        Returns:
+            (u, saturated count): the input (thrusts [N], saturated at +-max_thrust) and how
+            many of its entries were saturated.
+        """
         u = self.allocator.pseudo_inverse @ tau_c
         return np.clip(u, -self.max_thrust, self.max_thrust), float(
             np.count_nonzero(np.abs(u) > self.max_thrust)
         )
 
     def wrench(self, state: np.ndarray, u: np.ndarray, nu_r: np.ndarray) -> np.ndarray:
+        """The wrench this actuation puts on the hull.
+
+        Args:
+            state: the actuators' states (none).
+            u: the input (thrusts [N]).
+            nu_r: the relative twist (6,) [m/s, rad/s].
+
+        Returns:
+            tau_v (6,) [N, N m].
+        """
         return self.layout.tcm @ u
 
     def state_derivative(self, state: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The actuators' state derivative.
+
+        Args:
+            state: the actuators' states (none).
+            u: the input (thrusts [N]).
+
+        Returns:
+            An empty array: no actuator states.
+        """
         return _EMPTY
 
     def __repr__(self) -> str:
@@ -91,22 +147,67 @@ class ThrusterDynamics:
         self.n_inputs = layout.count
 
     def command(self, tau_c: np.ndarray) -> tuple[np.ndarray, float]:
+        """Allocate a controller's wrench to this actuation's input.
+
+        Args:
+            tau_c: the commanded wrench (6,) [N, N m].
+
+        Returns:
+            (u, saturated count): the input (voltages [V], Eq. 3.29, saturated at +-v_max) and
+            how many of its entries were saturated.
+        """
         v = (self.allocator.pseudo_inverse @ tau_c) / self.k_inf_hat
         v_max = self.thruster.v_max
         return np.clip(v, -v_max, v_max), float(np.count_nonzero(np.abs(v) > v_max))
 
     def axial_speeds(self, nu_r: np.ndarray) -> np.ndarray:
+        """Water speed along each thruster's axis, u_a (Eq. 3.25; zeros without current degradation).
+
+        Args:
+            nu_r: the relative twist (6,) [m/s, rad/s].
+
+        Returns:
+            u_a (count,) [m/s].
+        """
         if not self.current_degradation:
             return np.zeros(self.layout.count)
         return self.layout.directions @ nu_r[:3]
 
     def thrust(self, state: np.ndarray, nu_r: np.ndarray) -> np.ndarray:
+        """Each thruster's thrust (Eq. 3.24-3.25).
+
+        Args:
+            state: the propeller speeds n (count,) [rad/s].
+            nu_r: the relative twist (6,) [m/s, rad/s].
+
+        Returns:
+            The thrusts (count,) [N].
+        """
         return self.thruster.thrust(state, self.axial_speeds(nu_r))
 
     def wrench(self, state: np.ndarray, u: np.ndarray, nu_r: np.ndarray) -> np.ndarray:
+        """The wrench this actuation puts on the hull.
+
+        Args:
+            state: the actuators' states: the propeller speeds [rad/s].
+            u: the input (voltages [V], not used: thrust follows the speeds).
+            nu_r: the relative twist (6,) [m/s, rad/s].
+
+        Returns:
+            tau_v (6,) [N, N m].
+        """
         return self.layout.tcm @ self.thrust(state, nu_r)
 
     def state_derivative(self, state: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The actuators' state derivative.
+
+        Args:
+            state: the actuators' states: the propeller speeds [rad/s].
+            u: the input (voltages [V]).
+
+        Returns:
+            The shaft accelerations (Eq. 3.23) [rad/s^2].
+        """
         return self.thruster.shaft_acceleration(state, u)
 
     def __repr__(self) -> str:

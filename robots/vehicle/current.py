@@ -31,7 +31,15 @@ class OceanCurrent:
         object.__setattr__(self, "sigma", as_scalar(self.sigma, "current sigma", nonnegative=True))
 
     def sample(self, steps: int, dt: float) -> np.ndarray:
-        """(steps, 3) current velocities at t = 0, dt, ..., (steps - 1) dt [m/s]."""
+        """The current at t = 0, dt, ..., (steps - 1) dt (exact discretisation, seeded).
+
+        Args:
+            steps: how many samples.
+            dt: sampling time [s].
+
+        Returns:
+            (steps, 3) inertial-frame current velocities [m/s].
+        """
         dt = as_scalar(dt, "dt", positive=True)
         series = np.tile(self.mean, (steps, 1))
         if self.sigma == 0.0 or steps == 0:

@@ -15,7 +15,14 @@ E_Z = np.array([0.0, 0.0, 1.0])
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b for 3-vectors (np.cross costs ~15 us a call; this ~1 us)."""
+    """a x b for 3-vectors (np.cross costs ~15 us a call; this ~1 us).
+
+    Args:
+        a, b: 3-vectors.
+
+    Returns:
+        a x b (3,).
+    """
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
@@ -24,6 +31,13 @@ def coriolis_matrix(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
     C = [[0, -S(M11 nu1 + M12 nu2)], [-S(M11 nu1 + M12 nu2), -S(M21 nu1 + M22 nu2)]].
 
     Used for both C_RB(nu) (M = M_RB) and C_A(nu_r) (M = M_A) of Eq. (2.20); nu^T C nu = 0.
+
+    Args:
+        M: the inertia (6, 6) [kg, kg m, kg m^2].
+        nu: the body twist (6,) [m/s, rad/s].
+
+    Returns:
+        C (6, 6).
     """
     a, b = np.split(M @ nu, 2)
     C = np.zeros((6, 6))
@@ -34,21 +48,49 @@ def coriolis_matrix(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
 
 
 def coriolis_force(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
-    """C(nu) nu without building the matrix: [nu2 x a; nu1 x a + nu2 x b] (see :func:`coriolis_matrix`)."""
+    """C(nu) nu without building the matrix: [nu2 x a; nu1 x a + nu2 x b] (:func:`coriolis_matrix`).
+
+    Args:
+        M: the inertia (6, 6).
+        nu: the body twist (6,) [m/s, rad/s].
+
+    Returns:
+        C(nu) nu (6,) [N, N m].
+    """
     Mnu = M @ nu
     a, b = Mnu[:3], Mnu[3:]
     return np.concatenate((cross(nu[3:], a), cross(nu[:3], a) + cross(nu[3:], b)))
 
 
 def damping_force(linear: np.ndarray, quadratic: np.ndarray, nu_r: np.ndarray) -> np.ndarray:
-    """D(nu_r) nu_r = (D + D_n(nu_r)) nu_r with diagonal linear and quadratic terms (Eq. 2.18, 2.20)."""
+    """D(nu_r) nu_r = (D + D_n(nu_r)) nu_r with diagonal linear and quadratic terms (Eq. 2.18, 2.20).
+
+    Args:
+        linear: the linear damping diagonal (6,) [N s/m, N m s/rad].
+        quadratic: the quadratic damping diagonal (6,) [N s^2/m^2, N m s^2/rad^2].
+        nu_r: the relative twist (6,) [m/s, rad/s].
+
+    Returns:
+        The damping wrench (6,) [N, N m].
+    """
     return (linear + quadratic * np.abs(nu_r)) * nu_r
 
 
 def restoring_force(
     weight: float, buoyancy: float, r_g: np.ndarray, r_b: np.ndarray, R_IB: np.ndarray
 ) -> np.ndarray:
-    """g(R) of Eq. (3.13) with f_G = R^T [0, 0, W] and f_B = -R^T [0, 0, B] (Eq. 3.12) [N, N m]."""
+    """g(R) of Eq. (3.13) with f_G = R^T [0, 0, W] and f_B = -R^T [0, 0, B] (Eq. 3.12).
+
+    Args:
+        weight: W [N].
+        buoyancy: B [N].
+        r_g: centre of gravity (3,) [m], body frame.
+        r_b: centre of buoyancy (3,) [m], body frame.
+        R_IB: the attitude (3, 3).
+
+    Returns:
+        g (6,) [N, N m].
+    """
     z_B = R_IB[2]  # R^T e_z: the inertial vertical in body axes
     f_g = weight * z_B
     f_b = -buoyancy * z_B
@@ -58,7 +100,18 @@ def restoring_force(
 def restoring_force_rpy(
     weight: float, buoyancy: float, r_g: np.ndarray, r_b: np.ndarray, rpy: np.ndarray
 ) -> np.ndarray:
-    """g(eta2) in roll-pitch-yaw, Eq. (3.14); equal to :func:`restoring_force` (a check)."""
+    """g(eta2) in roll-pitch-yaw, Eq. (3.14); equal to :func:`restoring_force` (a check).
+
+    Args:
+        weight: W [N].
+        buoyancy: B [N].
+        r_g: centre of gravity (3,) [m].
+        r_b: centre of buoyancy (3,) [m].
+        rpy: [roll, pitch, yaw] [rad].
+
+    Returns:
+        g (6,) [N, N m].
+    """
     phi, theta = rpy[0], rpy[1]
     W, B = weight, buoyancy
     xg, yg, zg = r_g
@@ -77,5 +130,13 @@ def restoring_force_rpy(
 
 
 def kinetic_energy(M: np.ndarray, nu: np.ndarray) -> float:
-    """T = 1/2 nu^T M nu [J] (rigid body plus added mass)."""
+    """T = 1/2 nu^T M nu (rigid body plus added mass).
+
+    Args:
+        M: the inertia (6, 6).
+        nu: the body twist (6,) [m/s, rad/s].
+
+    Returns:
+        T [J].
+    """
     return 0.5 * float(nu @ M @ nu)

@@ -25,7 +25,14 @@ RIGID_STATE_SIZE = 13
 
 
 def rotation(quaternion: np.ndarray) -> np.ndarray:
-    """R_IB of Eq. (2.8) without validation (the hot path; the library checks at its boundary)."""
+    """R_IB of Eq. (2.8) without validation (the hot path; the library checks at its boundary).
+
+    Args:
+        quaternion: [eta, eps], unit norm.
+
+    Returns:
+        R_IB (3, 3).
+    """
     eta, ex, ey, ez = quaternion
     return np.array(
         [
@@ -37,7 +44,15 @@ def rotation(quaternion: np.ndarray) -> np.ndarray:
 
 
 def quaternion_rate(quaternion: np.ndarray, omega_B: np.ndarray) -> np.ndarray:
-    """Q_dot = 1/2 Q * [0, omega] with omega in the body frame: the quaternion form of Eq. (2.12)."""
+    """Q_dot = 1/2 Q * [0, omega] with omega in the body frame: the quaternion form of Eq. (2.12).
+
+    Args:
+        quaternion: [eta, eps].
+        omega_B: body angular velocity (3,) [rad/s].
+
+    Returns:
+        Q_dot (4,) [1/s].
+    """
     eta, eps = quaternion[0], quaternion[1:]
     return 0.5 * np.concatenate(([-eps @ omega_B], eta * omega_B + cross(eps, omega_B)))
 
@@ -54,7 +69,17 @@ class VehicleModel:
     def acceleration(
         self, R_IB: np.ndarray, nu: np.ndarray, tau: np.ndarray, current_B: np.ndarray
     ) -> np.ndarray:
-        """nu_dot [m/s^2, rad/s^2] under the wrench tau [N, N m] and the current nu_c1 (body axes) [m/s]."""
+        """nu_dot of Eq. (2.20).
+
+        Args:
+            R_IB: the attitude (3, 3).
+            nu: the body twist (6,) [m/s, rad/s].
+            tau: the wrench on the hull (6,) [N, N m].
+            current_B: the current nu_c1 in body axes (3,) [m/s].
+
+        Returns:
+            nu_dot (6,) [m/s^2, rad/s^2].
+        """
         v = self.vehicle
         nu_r = nu.copy()
         nu_r[:3] -= current_B
@@ -71,7 +96,16 @@ class VehicleModel:
 
 
 def rk4_step(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, dt: float) -> np.ndarray:
-    """One classical Runge-Kutta step of x_dot = f(x); the quaternion block is renormalised after."""
+    """One classical Runge-Kutta step of x_dot = f(x); the quaternion block is renormalised after.
+
+    Args:
+        f: the state derivative.
+        x: the plant state.
+        dt: the step [s].
+
+    Returns:
+        The state after ``dt``.
+    """
     k1 = f(x)
     k2 = f(x + 0.5 * dt * k1)
     k3 = f(x + 0.5 * dt * k2)

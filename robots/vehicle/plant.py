@@ -32,7 +32,18 @@ class Plant:
     def initial_state(
         self, position=(0.0, 0.0, 0.0), rpy=None, *, quaternion=None, nu=None, actuator_state=None
     ) -> np.ndarray:
-        """Validated state vector; orientation from ``rpy`` or ``quaternion`` (identity by default)."""
+        """A validated state vector.
+
+        Args:
+            position: eta1 (3,) [m], inertial NED.
+            rpy: [roll, pitch, yaw] [rad] (or give ``quaternion``; identity by default).
+            quaternion: [eta, eps].
+            nu: body twist (6,) [m/s, rad/s] (default 0).
+            actuator_state: the actuators' states (default 0).
+
+        Returns:
+            x = [eta1, Q, nu, actuator states].
+        """
         if quaternion is None:
             quaternion = rpy_to_quaternion(np.zeros(3) if rpy is None else rpy)
         parts = [
@@ -48,16 +59,43 @@ class Plant:
         return np.concatenate(parts)
 
     def relative_twist(self, x: np.ndarray, current_I: np.ndarray) -> np.ndarray:
-        """nu_r = nu - [R^T nu_c^I, 0] of Eq. (2.19)."""
+        """nu_r = nu - [R^T nu_c^I, 0] of Eq. (2.19).
+
+        Args:
+            x: the plant state.
+            current_I: the inertial current (3,) [m/s].
+
+        Returns:
+            nu_r (6,) [m/s, rad/s].
+        """
         nu_r = x[TWIST].copy()
         nu_r[:3] -= rotation(x[QUATERNION]).T @ current_I
         return nu_r
 
     def wrench(self, x: np.ndarray, u: np.ndarray, current_I: np.ndarray) -> np.ndarray:
-        """tau_v acting on the hull in state x [N, N m]."""
+        """tau_v acting on the hull.
+
+        Args:
+            x: the plant state.
+            u: the actuators' input (wrench, thrusts or voltages).
+            current_I: the inertial current (3,) [m/s].
+
+        Returns:
+            tau_v (6,) [N, N m].
+        """
         return self.actuators.wrench(x[RIGID_STATE_SIZE:], u, self.relative_twist(x, current_I))
 
     def derivative(self, x: np.ndarray, u: np.ndarray, current_I: np.ndarray) -> np.ndarray:
+        """x_dot of the rigid body (Eq. 2.12, 2.20) and of the actuators.
+
+        Args:
+            x: the plant state.
+            u: the actuators' input, held over the step.
+            current_I: the inertial current (3,) [m/s].
+
+        Returns:
+            x_dot, shaped like ``x``.
+        """
         q, nu = x[QUATERNION], x[TWIST]
         R = rotation(q)
         current_B = R.T @ current_I
@@ -75,9 +113,18 @@ class Plant:
         )
 
     def step(self, x: np.ndarray, u: np.ndarray, current_I: np.ndarray, dt: float) -> np.ndarray:
-        """x after dt [s] by RK4 on [eta1, Q, nu, actuator states] (quaternion renormalised).
+        """x after dt by RK4 on [eta1, Q, nu, actuator states] (quaternion renormalised).
 
-        Raises TaskqpError when the result is not finite (bad x, u or current, or a step too long)."""
+        Args:
+            x: the plant state.
+            u: the actuators' input, held over the step.
+            current_I: the inertial current (3,) [m/s], held over the step.
+            dt: the step [s].
+
+        Returns:
+            The next state; a non-finite result (bad x, u or current, or a step too long) raises a
+            TaskqpError.
+        """
         x_next = rk4_step(lambda y: self.derivative(y, u, current_I), x, dt)
         if not np.all(np.isfinite(x_next)):
             raise TaskqpError(
