@@ -14,6 +14,7 @@ direction is :data:`tasks.geometry.FALLBACK_DIRECTION` (NED up): the value is st
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Callable
 
 import numpy as np
@@ -66,7 +67,26 @@ def _watched(robot: UVMS, frame: str | WatchedPoint, point, argument: str) -> Wa
     return single_point(robot, frame, point)
 
 
-class ObstacleDistance(SetBasedTask):
+class _DistanceRow(SetBasedTask):
+    """A distance task whose value and Jacobian row are computed together by ``_evaluate``."""
+
+    _value: np.ndarray
+    _jacobian: np.ndarray
+
+    @abstractmethod
+    def _evaluate(self, state: State) -> None:
+        """Set ``_value`` (1,) and ``_jacobian`` (1, nv) for ``state`` (or keep them if current)."""
+
+    def value(self, state) -> np.ndarray:
+        self._evaluate(state)
+        return self._value.copy()
+
+    def jacobian(self, state) -> np.ndarray:
+        self._evaluate(state)
+        return self._jacobian
+
+
+class ObstacleDistance(_DistanceRow):
     """Clearance [m] between a robot point and an obstacle of any shape, set-based, m = 1.
 
     sigma = the shape's signed clearance at p (for a sphere ||p - c|| - r, Eq. 4.29 minus the
@@ -139,16 +159,8 @@ class ObstacleDistance(SetBasedTask):
             self._jacobian = (gradient @ J)[None, :]
         self._state, self._shape = state, shape
 
-    def value(self, state) -> np.ndarray:
-        self._evaluate(state)
-        return self._value.copy()
 
-    def jacobian(self, state) -> np.ndarray:
-        self._evaluate(state)
-        return self._jacobian
-
-
-class SelfHit(SetBasedTask):
+class SelfHit(_DistanceRow):
     """Distance [m] between two points of the robot's own structure, set-based, m = 1 (§5.2, Fig. 5.7).
 
     sigma = ||p_a - p_b||, J = u^T (J_a - J_b) with u = (p_a - p_b)/||p_a - p_b||; e.g.
@@ -197,14 +209,6 @@ class SelfHit(SetBasedTask):
         self._value = np.array([norm])
         self._jacobian = (u @ (J_a - J_b))[None, :]
         self._state = state
-
-    def value(self, state) -> np.ndarray:
-        self._evaluate(state)
-        return self._value.copy()
-
-    def jacobian(self, state) -> np.ndarray:
-        self._evaluate(state)
-        return self._jacobian
 
 
 def self_hits(

@@ -64,7 +64,7 @@ class Obstacle:
         self._source = point_source(centre, f"{self.name} centre")
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
-        """Signed distances ||p - c|| - r from the surface.
+        """Signed distances ||p - c|| - r from the surface (:func:`sphere_clearance`).
 
         Args:
             points: (N, 3) points [m].
@@ -72,19 +72,18 @@ class Obstacle:
         Returns:
             (N,) clearances [m], negative inside.
         """
-        return np.linalg.norm(points - self.centre, axis=1) - self.radius
+        return sphere_clearance(points, self.centre, self.radius)
 
     def clearance_gradient(self, p: np.ndarray) -> tuple[float, np.ndarray]:
-        """Clearance and unit gradient at one point (Eq. 4.29-4.30).
+        """Clearance and unit gradient at one point (:func:`sphere_clearance_gradient`).
 
         Args:
             p: a point (3,) [m].
 
         Returns:
-            (||p - c|| - r [m], unit gradient); at the centre the gradient is :data:`FALLBACK_DIRECTION`.
+            (||p - c|| - r [m], unit gradient).
         """
-        u, norm = unit_direction(p - self.centre)
-        return norm - self.radius, u
+        return sphere_clearance_gradient(p, self.centre, self.radius)
 
     def __repr__(self) -> str:
         return f"Obstacle({self.name!r}, centre={self.centre.tolist()}, radius={self.radius})"
@@ -127,6 +126,36 @@ def unit_direction(v: np.ndarray) -> tuple[np.ndarray, float]:
     if norm < DIRECTION_TOLERANCE:
         return FALLBACK_DIRECTION, norm
     return v / norm, norm
+
+
+def sphere_clearance(points: np.ndarray, centre: np.ndarray, radius: float) -> np.ndarray:
+    """Signed distances of points from a sphere's surface.
+
+    Args:
+        points: (N, 3) points [m].
+        centre: the centre (3,) [m].
+        radius: the radius [m].
+
+    Returns:
+        (N,) ||p - c|| - r [m], negative inside.
+    """
+    return np.linalg.norm(points - centre, axis=1) - radius
+
+
+def sphere_clearance_gradient(p: np.ndarray, centre: np.ndarray, radius: float) -> tuple[float, np.ndarray]:
+    """A sphere's clearance and unit gradient at one point (Eq. 4.29-4.30).
+
+    Args:
+        p: a point (3,) [m].
+        centre: the centre (3,) [m].
+        radius: the radius [m].
+
+    Returns:
+        (||p - c|| - r [m], (p - c) / ||p - c||); at the centre the gradient is
+        :data:`FALLBACK_DIRECTION`.
+    """
+    u, norm = unit_direction(p - centre)
+    return norm - radius, u
 
 
 def plane_normal(p1, p2, p3, name: str = "plane") -> tuple[np.ndarray, np.ndarray]:

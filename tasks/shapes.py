@@ -17,7 +17,7 @@ import numpy as np
 
 from robots.errors import TaskqpError
 from robots.validation import as_scalar, as_vector
-from tasks.geometry import DIRECTION_TOLERANCE, FALLBACK_DIRECTION
+from tasks.geometry import sphere_clearance, sphere_clearance_gradient
 
 
 class Shape(Protocol):
@@ -104,7 +104,7 @@ class Sphere:
         return replace(self, centre=centre)
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
-        """Signed distances ||p - c|| - r from the surface.
+        """Signed distances ||p - c|| - r from the surface (:func:`tasks.geometry.sphere_clearance`).
 
         Args:
             points: (N, 3) points [m].
@@ -112,23 +112,18 @@ class Sphere:
         Returns:
             (N,) clearances [m], negative inside.
         """
-        return np.linalg.norm(points - self.centre, axis=1) - self.radius
+        return sphere_clearance(points, self.centre, self.radius)
 
     def clearance_gradient(self, p: np.ndarray) -> tuple[float, np.ndarray]:
-        """Clearance and unit gradient at one point (Eq. 4.29-4.30).
+        """Clearance and unit gradient at one point (:func:`tasks.geometry.sphere_clearance_gradient`).
 
         Args:
             p: a point (3,) [m].
 
         Returns:
-            (||p - c|| - r [m], (p - c) / ||p - c||); at the centre the gradient is
-            :data:`tasks.geometry.FALLBACK_DIRECTION`.
+            (||p - c|| - r [m], unit gradient); at the centre the fallback direction.
         """
-        d = p - self.centre
-        norm = float(np.sqrt(d @ d))
-        if norm < DIRECTION_TOLERANCE:
-            return -self.radius, FALLBACK_DIRECTION
-        return norm - self.radius, d / norm
+        return sphere_clearance_gradient(p, self.centre, self.radius)
 
 
 @dataclass(frozen=True)
