@@ -150,3 +150,13 @@ def test_classify_agrees_with_crossed_and_depth():
     for value in np.linspace(-1.5, 1.5, 61):
         side, depth = th.classify(float(value))
         assert side == th.crossed(float(value)) and depth == th.depth_past_safety(float(value))
+
+
+def test_a_side_without_thresholds_has_no_safety_or_physical_value():
+    """safety(side) / physical(side) of a one-sided task raise for the missing side."""
+    th = tasks.Thresholds.from_safety(lower=0.1, activation_margin=0.05)
+    assert th.safety(tasks.Side.LOWER) == pytest.approx(0.1)
+    with pytest.raises(TaskqpError, match="no upper safety threshold"):
+        th.safety(tasks.Side.UPPER)
+    with pytest.raises(TaskqpError, match="no upper physical threshold"):
+        th.physical(tasks.Side.UPPER)

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from experiments.planning.planner_scenes import TABLE, WORKSPACE, end_effector, jaco2, moved_onto, start_pose
+from taskqp.errors import TaskqpError
 from taskqp.planning import (
     BackgroundPlanner,
     GlobalPlanner,
@@ -75,3 +76,9 @@ def test_the_planner_process_is_gone_after_close(arm, intrusion):
     finally:
         planner.close()
     assert not planner.alive
+
+
+def test_an_unknown_start_method_is_a_clear_error():
+    """A context that is not a multiprocessing start method raises a TaskqpError naming the valid ones."""
+    with pytest.raises(TaskqpError, match="start method.*spawn"):
+        BackgroundPlanner(lambda: None, TaskSuite(), [0.0, 0.0, 0.0], None, context="threads")
