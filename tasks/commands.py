@@ -1,24 +1,8 @@
 """Velocity-level tasks for operator commands (§4.3, Fig. 4.13 and 4.15).
 
-An operator's joystick gives a vehicle velocity, not a pose. :class:`VehicleVelocity` is an
-equality task (m = 6) that a solver uses like any other: ``jacobian`` maps zeta to the
-commanded quantity, ``reference_rate`` returns the current command (a pure feed-forward,
-sigma_dot_d with no error feedback: ``error`` is zero), so the solution follows the command.
-The command frames:
-
-- ``"inertial"``: [x_dot, y_dot, z_dot, omega_I] — the vehicle's linear velocity in the
-  inertial frame and its angular velocity in the inertial frame; J = [[R_IB, 0, 0], [0, R_IB, 0]].
-  This velocity has a position-level value: ``value`` is the vehicle pose [eta1; rotation
-  vector] (the value of :class:`tasks.VehiclePose`), and J is its Jacobian.
-- ``"body"``: nu = [nu1, nu2] in the body frame (Eq. 2.15); J = [I_6, 0].
-- ``"yaw_inertial"``: only the yaw taken in the inertial frame: [nu1, p, q, psi_dot] — body
-  linear velocity and body roll/pitch rates, and the yaw rate psi_dot of the inertial
-  heading (rotation about the vertical, so a pitched vehicle turns without wobbling);
-  J = [I_3, 0, 0; 0, [e1; e2], 0; 0, T(eta2)[2], 0] (Eq. 2.14).
-
-Body-frame velocities are not the derivative of any function of the configuration (they are
-quasi-velocities), so in the ``"body"`` and ``"yaw_inertial"`` frames ``value`` raises a
-TaskqpError (``integrable`` is False); solvers need only ``jacobian`` and ``reference_rate``.
+:class:`VehicleVelocity` (m = 6) follows a joystick's vehicle velocity command as a pure
+feed-forward in the ``"inertial"``, ``"body"`` or ``"yaw_inertial"`` frame; the frames, their
+Jacobians and why body-frame commands have no value: docs/tasks.md.
 """
 
 from __future__ import annotations
@@ -53,7 +37,11 @@ class VehicleVelocity(EqualityTask):
         super().__init__(robot, 6, name, command, gain=0.0)
 
     def set_target(self, target) -> None:
-        """Same as :meth:`set_command`: for a velocity task the target is the command."""
+        """Same as :meth:`set_command`: for a velocity task the target is the command.
+
+        Args:
+            target: a 6-vector in the task's command frame [m/s, rad/s], or a callable t -> 6-vector.
+        """
         if callable(target):
             as_vector(target(0.0), 6, f"{self.name} command at t=0")
             self._command = lambda t: as_vector(target(t), 6, f"{self.name} command")
@@ -64,10 +52,22 @@ class VehicleVelocity(EqualityTask):
         self.reference = lambda t: (np.zeros(6), self._command(t))
 
     def set_command(self, command) -> None:
-        """Change the commanded velocity: a 6-vector or a callable t -> 6-vector."""
+        """Change the commanded velocity.
+
+        Args:
+            command: a 6-vector in the task's command frame [m/s, rad/s], or a callable t -> 6-vector.
+        """
         self.set_target(command)
 
     def command(self, t: float = 0.0) -> np.ndarray:
+        """The command at time ``t``.
+
+        Args:
+            t: time [s].
+
+        Returns:
+            The commanded velocity (6,) [m/s, rad/s] in the task's command frame.
+        """
         return self._command(t)
 
     def value(self, state) -> np.ndarray:

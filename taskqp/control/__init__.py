@@ -12,7 +12,7 @@
 - :mod:`taskqp.control.uvms_symbolic` — the coupled plant in CasADi, for the compiled stack.
 """
 
-from taskqp.control.closed_loop import ClosedLoop, Trajectory
+from taskqp.control.closed_loop import ClosedLoop, ClosedLoopLog
 from taskqp.control.codegen import CompiledFunction, cache_dir, compile_function, find_compiler
 from taskqp.control.joint_control import ComputedTorque, JointPID
 from taskqp.control.laws import PID, AdaptiveLaw, VelocityPI
@@ -24,13 +24,13 @@ __all__ = [
     "PID",
     "AdaptiveLaw",
     "ClosedLoop",
+    "ClosedLoopLog",
     "ClosedStack",
     "CompiledFunction",
     "ComputedTorque",
     "JointPID",
     "RecursiveAdaptiveLaw",
     "StackLog",
-    "Trajectory",
     "VelocityPI",
     "cache_dir",
     "compile_function",

@@ -1,12 +1,5 @@
-"""The global planner in another process (thesis §5.1.1, §5.1.4): one core plans while the
-other runs the 100 Hz local loop, which it must never block.
-
-The loop :meth:`~BackgroundPlanner.submit` s perception messages and :meth:`~BackgroundPlanner.poll` s
-for replies, both without waiting (multiprocessing queues: the message is pickled by a feeder
-thread, the loop only appends to a buffer). The child rebuilds the robot from a picklable
-factory, runs :class:`~taskqp.planning.replanning.Replanner` on each message and answers.
-It is a daemon, is told to stop on :meth:`~BackgroundPlanner.close` and is terminated if it
-does not within a timeout, so no process outlives its owner.
+"""The global planner in another process (thesis §5.1.1, §5.1.4), which the 100 Hz local loop
+feeds and polls without ever waiting (docs/planning.md).
 """
 
 from __future__ import annotations
@@ -16,6 +9,7 @@ import multiprocessing as mp
 import queue
 import traceback
 from collections.abc import Callable
+from multiprocessing.context import ForkContext, ForkServerContext, SpawnContext
 
 from taskqp.errors import TaskqpError
 from taskqp.planning.global_planner import GlobalPlanner, PlannerConfig
@@ -75,7 +69,11 @@ class BackgroundPlanner:
         context: str = "spawn",
         start_timeout: float = 60.0,
     ) -> None:
-        ctx = mp.get_context(context)
+        ctx = mp.get_context(context) if context in mp.get_all_start_methods() else None
+        if not isinstance(ctx, (SpawnContext, ForkServerContext, ForkContext)):
+            raise TaskqpError(
+                f"context must be a start method, one of {', '.join(mp.get_all_start_methods())}; got {context!r}"
+            )
         self._requests = ctx.Queue()
         self._replies = ctx.Queue()
         args = (
@@ -115,20 +113,35 @@ class BackgroundPlanner:
             raise TaskqpError(f"the background planner failed to start:\n{getattr(first, 'report', first)}")
 
     def submit(self, observation: Observation) -> None:
-        """Hand a perception message over without waiting."""
+        """Hand a perception message over without waiting.
+
+        Args:
+            observation: the message (the perceived scene, the robot's state, the Delta_T budget).
+        """
         self._requests.put_nowait(observation)
         self.submitted += 1
 
     def poll(self) -> Reply | None:
-        """A reply if one has arrived, else None; never waits."""
+        """A reply if one has arrived; never waits.
+
+        Returns:
+            The :class:`~taskqp.planning.replanning.Reply`, or None.
+        """
         try:
             return self._replies.get_nowait()
         except queue.Empty:
             return None
 
     def wait(self, timeout: float) -> Reply | None:
-        """Wait up to ``timeout`` s for a reply. Only for simulated time, where the simulation
-        has run ahead of the wall clock: the loop's simulated clock is not advanced meanwhile."""
+        """Wait for a reply; only for simulated time, where the simulation has run ahead of the
+        wall clock (the loop's simulated clock is not advanced meanwhile).
+
+        Args:
+            timeout: how long to wait at most [s].
+
+        Returns:
+            The reply, or None after ``timeout``.
+        """
         try:
             return self._replies.get(timeout=timeout)
         except queue.Empty:

@@ -1,16 +1,6 @@
-"""The motion planner, step 1 of the global planner (thesis §5.1.3, Fig. 5.2).
-
-RRT-Connect [43] from OMPL samples the end-effector's Cartesian position inside the workspace
-bounds, "taking into account only the obstacle constraints". The path s_path it returns is
-short-cut between consecutive and non-consecutive way-points (``ropeShortcutPath`` then
-``partialShortcutPath``), checked, with the states recovered where a shortcut broke a
-constraint, and smoothed with B-splines (``smoothBSpline``). Obstacles are inflated by a margin
-beyond the end-effector's activation threshold, since OMPL checks motions at a finite
-resolution and smoothing can leave ~0 clearance from the inflated shapes.
-
-Every check of the result here is dense and independent of OMPL's validity checker
-(:func:`path_clearance`). OMPL's random numbers are seeded per call (``ompl.util.RNG.setSeed``
-before the planner and simplifier are made), so a seed gives the same path.
+"""The motion planner, step 1 of the global planner (thesis §5.1.3, Fig. 5.2): OMPL RRT-Connect
+on the end-effector position, shortcut, re-checked and B-spline smoothed; every check of the
+result is dense and independent of OMPL's (:func:`path_clearance`); seeded (docs/planning.md).
 """
 
 from __future__ import annotations
@@ -87,8 +77,8 @@ class _Margins:
 
     ends: tuple[tuple[float, float, float], ...]
     escape: float
-    obstacle: tuple[float, float, float]
-    wall: tuple[float, float, float]
+    obstacle: tuple[float, ...]  # everywhere, then near each end
+    wall: tuple[float, ...]
 
     def at(self, x: float, y: float, z: float) -> tuple[float, float]:
         """(obstacle, wall) margin at one point, in pure Python for OMPL's validity checker."""
@@ -146,8 +136,18 @@ def _clearance_function(scene: Scene, keep_out=()):
 def path_clearance(
     path, scene: Scene, keep_out=(), step: float = DENSE_STEP
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(obstacle clearance, wall clearance) at every point of ``path`` resampled every ``step``
-    [m]: the minimum over obstacles (and keep-out spheres) and over walls, (M,) each."""
+    """Dense, OMPL-independent clearances along a path.
+
+    Args:
+        path: (N, 3) way-points [m].
+        scene: the obstacles and walls.
+        keep_out: :class:`KeepOut` spheres counted as obstacles.
+        step: resampling step [m].
+
+    Returns:
+        (obstacle clearance, wall clearance) [m], (M,) each: at every resampled point the minimum
+        over the obstacles (and keep-out spheres) and over the walls.
+    """
     points = densify(path, step)
     obstacles = scene.obstacle_clearances(points)
     if keep_out:
@@ -168,6 +168,18 @@ class CartesianPlanner:
         self.config = config or CartesianConfig()
 
     def plan(self, start, goal, scene: Scene, *, seed: int = 1, keep_out=()) -> CartesianPath:
+        """Plan, shortcut, re-check and smooth an end-effector path (module doc).
+
+        Args:
+            start: start position (3,) [m].
+            goal: goal position (3,) [m].
+            scene: the obstacles, walls and workspace.
+            seed: OMPL's random seed (a seed gives the same path).
+            keep_out: :class:`KeepOut` spheres the path must avoid.
+
+        Returns:
+            The :class:`CartesianPath`; ``ok`` False with ``status`` saying why when no path is found.
+        """
         cfg = self.config
         start, goal = as_vector(start, 3, "start"), as_vector(goal, 3, "goal")
         clearance = _clearance_function(scene, keep_out)

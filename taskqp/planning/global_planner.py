@@ -1,13 +1,5 @@
-"""The global planner (thesis §5.1.3, Fig. 5.2): motion planner + IK-check, retried.
-
-Given the desired end-effector position, the motion planner (:mod:`taskqp.planning.cartesian`)
-returns a smoothed, collision-free Cartesian path, which is time-parametrised into r(t)
-(:mod:`taskqp.planning.trajectory`) and verified by the IK-check
-(:mod:`taskqp.planning.ik_check`). "If some constraint is violated then the IK-check fails and
-the motion planner has to plan again": each new attempt has a new seed and avoids a keep-out
-sphere around the desired end-effector position where the previous check failed, so that it
-explores another way. After ``max_attempts`` the result is a failure that says what each
-attempt ran into.
+"""The global planner (thesis §5.1.3, Fig. 5.2): motion planner + time law + IK-check, retried
+with a new seed and a keep-out sphere where the previous check failed (docs/planning.md).
 """
 
 from __future__ import annotations
@@ -102,9 +94,23 @@ class GlobalPlanner:
         seed: int = 1,
         kind: str = "initial",
     ) -> PlanResult:
-        """Plan from joint positions ``q_start`` (end-effector at ``start_position``, default its
-        forward kinematics) to the end-effector position ``goal``; r(t) starts at ``t0`` [s]
-        with speed ``initial_speed`` [m/s] (a re-plan from the planned state at t_B)."""
+        """Plan r(t) to an end-effector position, retrying with new seeds (module doc).
+
+        Args:
+            q_start: start joint positions (n,) [rad].
+            goal: goal end-effector position (3,) [m].
+            scene: the perceived scene.
+            t0: start time of r(t) [s].
+            start_position: the end-effector's start (3,) [m] (default: forward kinematics of
+                ``q_start``).
+            initial_speed: speed at t0 [m/s] (a re-plan from the planned state at t_B).
+            seed: the first attempt's OMPL seed.
+            kind: the trajectory's label ("initial", "replan", "optimised").
+
+        Returns:
+            The :class:`PlanResult`: ``ok``, the checked trajectory, every attempt and its stage times
+            [s], and a failure report.
+        """
         cfg = self.config
         begin = time.perf_counter()
         q_start = as_vector(q_start, self.robot.n_joints, "q_start")
@@ -149,7 +155,7 @@ class GlobalPlanner:
                 trajectory.point_names = check.point_names
                 trajectory.info = {
                     "attempts": len(attempts),
-                    "raw_vertices": len(path.raw),
+                    "raw_vertices": 0 if path.raw is None else len(path.raw),
                     "recovered_states": path.recovered,
                     "smoothing_kept": path.smoothing_kept,
                 }
@@ -177,4 +183,4 @@ class GlobalPlanner:
         room = self.config.cartesian.margin + radius
         if np.linalg.norm(position - start) < room or np.linalg.norm(position - goal) < room:
             return None
-        return KeepOut(tuple(float(x) for x in position), radius)
+        return KeepOut((float(position[0]), float(position[1]), float(position[2])), radius)

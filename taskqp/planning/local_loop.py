@@ -1,20 +1,6 @@
 """The combined planner at run time (thesis Fig. 5.1): the local STPIK loop at 100 Hz tracking
-r(t), fed by the global planner in the background (Algorithm 2).
-
-The local planner (§5.1.2) is the §5.2 hierarchy solved by STPIK every Ts = 10 ms, reading the
-perceived scene at every step (its reactive behaviour guarantees the constraints while a
-re-plan is under way). Every ``perception_period`` it sends the perception to the background
-planner; a new trajectory is switched in at its start time t_B.
-
-Clocks. ``clock="realtime"``: the loop is paced by the wall clock and a reply is used when it
-arrives. ``clock="simulated"`` (deterministic, for tests and campaigns): a reply to a message
-sent at t_A is delivered at simulated time t_A + Delta_T, the budget the planner was given; if
-the simulation, running faster than real time, gets there before the reply exists, the loop
-waits for it with its simulated clock stopped (``catch_up_wait_s``), which is what real time
-would have given had the planner met its budget (``late`` records when it did not). In both,
-a step misses its 10 ms deadline when the loop's own work in it (CPU time of its thread:
-solver, perception, hand-over, logging) exceeds Ts; the loop never waits on the planner
-inside a step of simulated time. The cyclic garbage collector is paused during the loop.
+r(t), fed by the global planner in the background (Algorithm 2); a real-time or a simulated,
+deterministic clock (docs/planning.md).
 """
 
 from __future__ import annotations
@@ -144,8 +130,8 @@ class _Driver:
         self.last_request = -np.inf
         self.requests = 0
         self.step_cpu: list[float] = []
-        self._cpu = None
-        self._wall0 = None
+        self._cpu: float | None = None
+        self._wall0: float | None = None
 
     def __call__(self, t: float, state) -> None:
         cpu = time.thread_time()
@@ -199,6 +185,9 @@ class _Driver:
             self._request(t, scene, state)
 
     def _due(self) -> float:
+        """When the outstanding request's reply is due [s]: t_A + Delta_T."""
+        if self.outstanding is None:
+            raise TaskqpError("no outstanding planner request")
         return self.outstanding.t + self.outstanding.delta_t
 
     def _arrive(self, reply: Reply, t: float) -> None:
@@ -219,8 +208,12 @@ class _Driver:
         self.pending = (reply, late)
 
     def _switch(self, t: float) -> None:
+        if self.pending is None:
+            raise TaskqpError("no delivered trajectory to switch to")
         reply, late = self.pending
         trajectory = reply.trajectory
+        if trajectory is None:
+            raise TaskqpError(f"reply {reply.request} ({reply.kind}) carries no trajectory")
         self.switch.current = trajectory
         self.result.trajectories.append(trajectory)
         self.result.handovers.append(
@@ -269,9 +262,28 @@ def run_combined(
     seed: int = 1,
     progress=None,
 ) -> RunResult:
-    """Plan r(t) on the scene perceived at t = 0, then run the local loop on it with (or, for
-    a static scene, without) the background planner. ``robot_factory`` rebuilds ``robot`` in
-    the planner's process (required with ``background``)."""
+    """Plan r(t) on the scene perceived at t = 0, then run the local loop on it with (or, for a
+    static scene, without) the background planner.
+
+    Args:
+        robot: the robot model.
+        suite: the §5.2 task suite.
+        perception: the scripted perception stream.
+        q_start: start joint positions (n,) [rad].
+        goal: goal end-effector position (3,) [m].
+        robot_factory: a picklable function returning ``robot``, rebuilt in the planner's
+            process (required with ``background``).
+        planner_config: the global planner's settings.
+        replan_config: Algorithm 2's settings.
+        loop_config: the local loop's settings (clock, dt [s], duration [s], ...).
+        background: run the background re-planner.
+        seed: the initial plan's OMPL seed.
+        progress: a progress callback (done, total, label).
+
+    Returns:
+        The :class:`RunResult`: the initial plan, the simulation log, the trajectories, the
+        hand-overs and the planner's replies.
+    """
     loop = loop_config or LoopConfig()
     if loop.clock not in CLOCKS:
         raise TaskqpError(f"clock must be one of {CLOCKS}, got {loop.clock!r}")
@@ -283,9 +295,9 @@ def run_combined(
     scene0 = perception.scene_at(0.0)
     initial = GlobalPlanner(robot, suite, planner_config).plan(q_start, goal, scene0, seed=seed)
     result = RunResult(initial)
-    if not initial.ok:
-        return result
     trajectory = initial.trajectory
+    if not initial.ok or trajectory is None:
+        return result
     result.trajectories.append(trajectory)
     switch = TrajectorySwitch(trajectory)
     tasks = build_suite(robot, suite, scene0, switch, obstacle_names=perception.all_obstacle_names)
@@ -294,7 +306,7 @@ def run_combined(
     state = robot.state(q=q_start)
     planner = None
     try:
-        if background:
+        if background and robot_factory is not None:  # checked above: background needs it
             planner = BackgroundPlanner(
                 robot_factory,
                 suite,
@@ -329,7 +341,20 @@ def run_stpik_alone(
     dt: float = 0.01,
 ) -> tuple[SimulationLog, SuiteTasks]:
     """The local planner without a global one (the baseline of §5.1): the same hierarchy
-    tracking the straight segment to the goal with the same time law."""
+    tracking the straight segment to the goal with the same time law.
+
+    Args:
+        robot: the robot model.
+        suite: the §5.2 task suite.
+        perception: the scripted perception stream.
+        q_start: start joint positions (n,) [rad].
+        goal: goal end-effector position (3,) [m].
+        duration: simulated time [s].
+        dt: the loop's sampling time [s].
+
+    Returns:
+        (the simulation log, the suite's tasks).
+    """
     state = robot.state(q=q_start)
     start = robot.frame_pose(state)[0].copy()
     reference = time_parametrise(np.array([start, np.asarray(goal, float)]))

@@ -1,18 +1,6 @@
-"""Re-planning in the background, the logic of thesis Algorithm 2 (§5.1.4).
-
-The global planner "runs in background continuously trying to optimize the path and checking
-if the current trajectory r(t), together with the current information coming from the
-perception node, satisfies all the environment constraints. When a violation is detected at
-t = t_A, a re-plan is needed. [...] a plan needs, in average, Delta_T s. The planned robot
-state at t_B = t_A + Delta_T is used by the motion planner in order to smoothly deviate from
-the current trajectory." Otherwise the planner tries to optimise: a new plan from t_B replaces
-the current one when it reaches the goal sooner. SystemState_check of Algorithm 2 is the
-robot's actual end-effector against r(t_A): when the local planner had to leave the plan (an
-obstacle moved onto the robot itself), the re-plan starts from where the robot is.
-
-:class:`Replanner` is that loop body, one perception message in, one reply out, with no
-process or clock of its own (so it is tested directly); :mod:`taskqp.planning.background` runs
-it in another process. Delta_T comes from measured planning times (:class:`DeltaTEstimator`).
+"""Re-planning in the background, the logic of thesis Algorithm 2 (§5.1.4): one perception
+message in, one reply out (re-plan from t_B = t_A + Delta_T on a violation or a deviation,
+else try to optimise), with no process or clock of its own (docs/planning.md).
 """
 
 from __future__ import annotations
@@ -93,20 +81,28 @@ class ReplanConfig:
 def find_violation(
     trajectory: Trajectory, scene: Scene, t_from: float, minimum: dict[str, float]
 ) -> Violation | None:
-    """The first planned time >= ``t_from`` at which a watched point of the planned motion
-    (``trajectory.plan_points``) comes closer to an obstacle of ``scene`` than ``minimum[point]``."""
-    if trajectory.plan_points is None or not scene.obstacles:
+    """The first predicted violation of the planned motion against a perceived scene.
+
+    Args:
+        trajectory: the current r(t), with its planned watched points (IK-check).
+        scene: the perceived scene.
+        t_from: check from this planned time on [s].
+        minimum: per watched point, the clearance [m] it must keep from every obstacle.
+
+    Returns:
+        The first :class:`Violation` at a planned time >= ``t_from``, or None.
+    """
+    plan_t, plan_points = trajectory.plan_t, trajectory.plan_points
+    if plan_t is None or plan_points is None or not scene.obstacles:
         return None
-    rows = np.flatnonzero(trajectory.plan_t >= t_from)
+    rows = np.flatnonzero(plan_t >= t_from)
     for name, limit in minimum.items():
         k = trajectory.point_names.index(name)
-        clearance = scene.obstacle_clearances(trajectory.plan_points[rows, k])
+        clearance = scene.obstacle_clearances(plan_points[rows, k])
         bad = np.argwhere(clearance < limit)
         if bad.size:
             i, j = bad[0]
-            return Violation(
-                float(trajectory.plan_t[rows[i]]), name, scene.obstacles[j].name, float(clearance[i, j])
-            )
+            return Violation(float(plan_t[rows[i]]), name, scene.obstacles[j].name, float(clearance[i, j]))
     return None
 
 
@@ -124,6 +120,11 @@ class DeltaTEstimator:
     samples: list[float] = field(default_factory=list)
 
     def add(self, planning_time_s: float) -> None:
+        """Record a measured planning time.
+
+        Args:
+            planning_time_s: the time a plan took [s].
+        """
         self.samples.append(float(planning_time_s))
 
     @property
@@ -153,9 +154,16 @@ class Replanner:
         self.minimum = {p: accepted + self.config.replan_margin for p in points}
 
     def handle(self, obs: Observation) -> Reply:
-        """Algorithm 2, one pass: check the current r(t) against the perception (and the robot
-        against r(t)); re-plan from the planned state at t_B on a violation, from the actual
-        state on a deviation, else try to optimise."""
+        """Algorithm 2, one pass: check the current r(t) against the perception (and the robot against
+        r(t)); re-plan from the planned state at t_B on a violation, from the actual state on a
+        deviation, else try to optimise.
+
+        Args:
+            obs: the perception message sent at t_A.
+
+        Returns:
+            The :class:`Reply` (its ``kind`` says what was decided).
+        """
         current = self.current
         t_B = obs.t + obs.delta_t
         if obs.goal_reached:
@@ -163,7 +171,7 @@ class Replanner:
         violation = find_violation(current, obs.scene, obs.t, self.minimum)
         deviation = float(np.linalg.norm(np.asarray(obs.ee) - current(obs.t)[0]))
         if deviation > self.config.deviation:  # SystemState_check: the robot left r(t)
-            start = dict(q_start=obs.q, start_position=obs.ee, initial_speed=0.0)
+            q_start, start_position, initial_speed = obs.q, obs.ee, 0.0
             kind = "replan"
             violation = violation or Violation(obs.t, "ee", "r(t)", -deviation)
         elif violation is None and not self.config.optimise:
@@ -180,29 +188,41 @@ class Replanner:
             )
         else:
             p_B, v_B = current(t_B)
-            start = dict(
-                q_start=current.planned_q(t_B), start_position=p_B, initial_speed=float(np.linalg.norm(v_B))
-            )
+            q_start, start_position, initial_speed = current.planned_q(t_B), p_B, float(np.linalg.norm(v_B))
             kind = "replan" if violation else "optimised"
         self._seed += self.planner.config.max_attempts
         result = self.planner.plan(
-            goal=self.goal, scene=obs.scene, t0=t_B, seed=self._seed, kind=kind, **start
+            q_start,
+            self.goal,
+            obs.scene,
+            t0=t_B,
+            start_position=start_position,
+            initial_speed=initial_speed,
+            seed=self._seed,
+            kind=kind,
         )
-        common = dict(
-            planning_time_s=result.planning_time_s,
-            violation=violation,
-            attempts=len(result.attempts),
-            ik_failures=result.ik_failures,
-            stage_times=result.stage_times,
-        )
-        if violation is not None and not result.ok:
-            return Reply(obs.request, obs.t, "failed", t_B, report=result.report, **common)
-        if violation is None and (
-            not result.ok or result.trajectory.end_time > current.end_time - self.config.min_improvement
-        ):
-            return Reply(obs.request, obs.t, "keep", t_B, **common)
-        trajectory = result.trajectory
+
+        def reply(kind: str, trajectory: Trajectory | None = None, report: str = "") -> Reply:
+            return Reply(
+                obs.request,
+                obs.t,
+                kind,
+                t_B,
+                trajectory,
+                planning_time_s=result.planning_time_s,
+                violation=violation,
+                attempts=len(result.attempts),
+                ik_failures=result.ik_failures,
+                report=report,
+                stage_times=result.stage_times,
+            )
+
+        trajectory = result.trajectory if result.ok else None
+        if trajectory is None:
+            return reply("failed", report=result.report) if violation is not None else reply("keep")
+        if violation is None and trajectory.end_time > current.end_time - self.config.min_improvement:
+            return reply("keep")
         trajectory.ident = self._next_ident
         self._next_ident += 1
         self.current = trajectory
-        return Reply(obs.request, obs.t, trajectory.kind, t_B, trajectory, **common)
+        return reply(trajectory.kind, trajectory)

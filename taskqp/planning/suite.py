@@ -1,17 +1,6 @@
-"""The task list of thesis §5.2 as a configurable suite, and the hierarchy built from it.
-
-Priority follows §5.2 ("the safety tasks of higher priority, the middle are the mission-related
-tasks"): joint limits, obstacle distances, virtual walls, self-hits, then the end-effector
-position tracking the planned trajectory r(t). The same hierarchy is used by the IK-check
-(global planner) and by the local planner (§5.1.2): "the kinematic controller used in the
-global and local planner is the same" (§5.1).
-
-Watched points of the Jaco2 (Table 5.1, frames of ``robots.arm``): the end-effector ``ee``;
-the **wrist** centre is frame ``joint6`` (where the axes of joints 5, 6 and 7 meet, d5 after
-the elbow); the **elbow** is frame ``joint4`` (on joint 4's axis, d3 = 0.410 m from the
-shoulder); for the self-hits of Fig. 5.7 the **2nd joint** is frame ``joint2`` (the shoulder)
-and the **3rd joint** is the actuator of joint 3, half-way along the upper arm (frame
-``joint3`` offset by d3 / 2 along its axis), since in Table 5.1 joints 2 and 3 share an origin.
+"""The task list of thesis §5.2 as a configurable suite, and the hierarchy built from it: joint
+limits, obstacle distances, virtual walls, self-hits, then the end-effector tracking r(t), the
+same in the IK-check and the local loop; the Jaco2's watched points (docs/planning.md).
 """
 
 from __future__ import annotations
@@ -23,17 +12,10 @@ import numpy as np
 from robots import UVMS
 from taskqp.errors import TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
-from taskqp.planning.scene import Box, Scene, Sphere
-from taskqp.planning.scene_tasks import (
-    ObstacleClearance,
-    PointKinematics,
-    RobotPoint,
-    SceneView,
-    SelfClearance,
-    WallClearance,
-    distance_thresholds,
-)
-from tasks import EndEffectorPosition, joint_limits
+from taskqp.planning.scene import Scene, SceneView
+from tasks import EndEffectorPosition, ObstacleDistance, SelfHit, joint_limits
+from tasks.points import PointKinematics, RobotPoint
+from tasks.shapes import Box, Sphere
 
 JACO2_POINTS = (
     RobotPoint("ee", "ee"),
@@ -54,8 +36,18 @@ class Limits:
     physical: float
     gain: float = 1.0
 
-    def thresholds(self):
-        return distance_thresholds(self.safety, self.activation_margin, self.physical)
+    def options(self) -> dict:
+        """Keyword arguments of the distance tasks (:class:`tasks.ObstacleDistance`, ...).
+
+        Returns:
+            ``minimum``, ``activation_margin``, ``physical`` [m] and ``gain`` [1/s].
+        """
+        return {
+            "minimum": self.safety,
+            "activation_margin": self.activation_margin,
+            "physical": self.physical,
+            "gain": self.gain,
+        }
 
 
 @dataclass(frozen=True)
@@ -86,13 +78,25 @@ class TaskSuite:
 
     @classmethod
     def named(cls, name: str) -> TaskSuite:
-        """The campaign's task sets, from the end-effector alone to the whole §5.2 suite."""
+        """The campaign's task sets, from the end-effector alone to the whole §5.2 suite.
+
+        Args:
+            name: one of :data:`SUITES` ("ee", "ee+joints", "ee+joints+obstacles", "full").
+
+        Returns:
+            The :class:`TaskSuite`.
+        """
         try:
             return SUITES[name]
         except KeyError:
             raise TaskqpError(f"unknown task suite {name!r}; available: {', '.join(SUITES)}") from None
 
     def point_names(self) -> tuple[str, ...]:
+        """The watched points' names.
+
+        Returns:
+            The names, in the order of ``points``.
+        """
         return tuple(p.name for p in self.points)
 
 
@@ -123,7 +127,7 @@ class SuiteTasks:
         self._obstacle_rows = np.array([index[p] for p, _ in self.obstacle], dtype=int)
         self._wall_rows = np.array([index[p] for p, _ in self.wall], dtype=int)
         self._wall_normals = np.array(
-            [np.concatenate((t.wall.point, t.wall.normal)) for t in self.wall.values()]
+            [np.concatenate((t.obstacle.point, t.obstacle.normal)) for t in self.wall.values()]
         ).reshape(-1, 6)
         self._pairs = np.array([(index[a], index[b]) for a, b in self.self_hit], dtype=int).reshape(-1, 2)
         self._joint_index = np.array([task.joint for task in self.joints], dtype=int)
@@ -136,21 +140,37 @@ class SuiteTasks:
         self._shapes: _ShapeTable | None = None
 
     def set_based(self):
-        """Every set-based task of the suite."""
+        """Every set-based task of the suite.
+
+        Returns:
+            The joint limits, then the obstacle, wall and self-hit tasks.
+        """
         return list(self._culled)
 
     def set_scene(self, scene: Scene) -> None:
-        """Show the tasks a new perceived scene (obstacles not in it are left out by refresh)."""
+        """Show the tasks a new perceived scene (obstacles not in it are left out by :meth:`refresh`).
+
+        Args:
+            scene: the perceived scene.
+        """
         if scene is self.view.scene and self._shapes is not None:
             return
         self.view.update(scene)
         self._shapes = _ShapeTable(scene, [name for _, name in self.obstacle])
 
     def refresh(self, state) -> None:
-        """Enable exactly the set-based tasks at or past their activation threshold (Eq. 4.1)
-        and disable the others (§4.3.2). STPIK leaves an inactive set-based task out of every
-        branch, so this changes no solution; it only spares the solver evaluating tasks that
-        cannot act (the distances are computed here for all tasks at once)."""
+        """Enable exactly the set-based tasks at or past their activation threshold (Eq. 4.1) and
+        disable the others (§4.3.2).
+
+        STPIK leaves an inactive set-based task out of every branch, so this changes no solution; it
+        only spares the solver evaluating tasks that cannot act (the distances are computed here for
+        all tasks at once).
+
+        Args:
+            state: the robot state.
+        """
+        if self._shapes is None:
+            raise TaskqpError("SuiteTasks.refresh: show the tasks a scene first (set_scene)")
         positions = self.kinematics.evaluate(state)[0]
         q = state.q[self._joint_index]
         joints_on = (q <= self._joint_low) | (q >= self._joint_high)
@@ -204,9 +224,19 @@ def _or(value, default: float) -> float:
 
 
 def build_suite(robot: UVMS, suite: TaskSuite, scene: Scene, reference, *, obstacle_names=None) -> SuiteTasks:
-    """The §5.2 hierarchy for ``scene``; the end-effector tracks ``reference`` (a callable
-    t -> (p_d, pdot_d), e.g. a planned trajectory, or a fixed goal). ``obstacle_names``: every
-    obstacle that may ever be perceived (default: those of ``scene``)."""
+    """The §5.2 hierarchy for a scene.
+
+    Args:
+        robot: the robot model.
+        suite: which tasks and thresholds.
+        scene: the perceived scene (its walls are fixed; its obstacles are read at every step).
+        reference: what the end-effector tracks: a callable t -> (p_d [m], pdot_d [m/s]), e.g. a
+            planned trajectory, or a fixed goal (3,) [m].
+        obstacle_names: every obstacle that may ever be perceived (default: those of ``scene``).
+
+    Returns:
+        The :class:`SuiteTasks`: the hierarchy and its tasks grouped by family.
+    """
     kinematics = PointKinematics(robot, suite.points)
     view = SceneView(scene)
     names = scene.obstacle_names if obstacle_names is None else tuple(obstacle_names)
@@ -216,18 +246,26 @@ def build_suite(robot: UVMS, suite: TaskSuite, scene: Scene, reference, *, obsta
         else []
     )
     ob, wl, sh = suite.obstacle_limits, suite.wall_limits, suite.self_hit_limits
+    watched = {p.name: kinematics.watch(p.name) for p in suite.points}
+
+    def point(name: str):
+        if name not in watched:
+            kinematics.watch(name)  # raises: unknown robot point
+        return watched[name]
+
     obstacle = {
-        (point, name): ObstacleClearance(kinematics, point, view, name, ob.thresholds(), gain=ob.gain)
-        for point in suite.obstacle_points
+        (p, name): ObstacleDistance(robot, name, point(p), scene=view, name=f"{p}_{name}", **ob.options())
+        for p in suite.obstacle_points
         for name in names
     }
     wall = {
-        (point, w.name): WallClearance(kinematics, point, w, wl.thresholds(), gain=wl.gain)
-        for point in suite.wall_points
+        (p, w.name): ObstacleDistance(robot, w, point(p), name=f"{p}_{w.name}", **wl.options())
+        for p in suite.wall_points
         for w in scene.walls
     }
     self_hit = {
-        (a, b): SelfClearance(kinematics, a, b, sh.thresholds(), gain=sh.gain) for a, b in suite.self_hits
+        (a, b): SelfHit(robot, point(a), point(b), name=f"self_hit_{a}_{b}", **sh.options())
+        for a, b in suite.self_hits
     }
     ee = EndEffectorPosition(robot, reference, gain=suite.ee_gain)
     levels = [

@@ -23,7 +23,18 @@ _THRESHOLD_STYLE = {
 def plot_set_based(
     log: SimulationLog, names: Sequence[str], path: str | Path, *, title: str = "", units: str = ""
 ) -> Path:
-    """One panel per set-based task: its value, its thresholds, and shading where it was active."""
+    """One panel per set-based task: its value, its thresholds, and shading where it was active (Fig. 4.21).
+
+    Args:
+        log: the simulation log.
+        names: the set-based tasks to draw.
+        path: the PNG file to write.
+        title: the figure's title.
+        units: the values' unit, for the axis labels.
+
+    Returns:
+        The written path.
+    """
     fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.2 * len(names) + 0.6), sharex=True, squeeze=False)
     for ax, name in zip(axes[:, 0], names):
         ax.plot(log.t, log.values[name][:, 0], color="tab:blue", label=name)
@@ -49,22 +60,6 @@ def plot_set_based(
     axes[-1, 0].set_xlabel("t [s]")
     if title:
         axes[0, 0].set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
-
-
-def plot_errors(log: SimulationLog, names: Sequence[str], path: str | Path, *, title: str = "") -> Path:
-    """Error norms of equality tasks over time."""
-    fig, ax = plt.subplots(figsize=(8, 3.5))
-    for name in names:
-        ax.plot(log.t, log.errors[name], label=name)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("error norm")
-    ax.legend(fontsize=8)
-    if title:
-        ax.set_title(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
