@@ -15,10 +15,8 @@ import numpy as np
 
 from robots.validation import as_scalar
 from taskqp.errors import TaskqpError
+from taskqp.solvers.base import DEFAULT_DT, Solver
 from tasks import SetBasedTask
-
-#: Sampling time of the kinematic loop [s] (100 Hz, as in the thesis).
-DEFAULT_DT = 0.01
 
 
 @dataclass
@@ -97,7 +95,7 @@ class SimulationLog:
 
 
 def simulate(
-    solver,
+    solver: Solver,
     state,
     duration: float,
     *,
@@ -106,11 +104,20 @@ def simulate(
     progress: Callable[[int, int, str], None] | None = None,
     label: str = "simulate",
 ) -> SimulationLog:
-    """Run ``solver`` (STPIK, HQP, ...) in closed loop on the kinematic model for ``duration`` s.
+    """Run ``solver`` in closed loop on the kinematic model.
 
-    ``on_step(t, state)`` is called before each solve (move obstacles, change targets, enable
-    or disable tasks). Returns the :class:`SimulationLog`; ``log.final_state`` is the state
-    after the last step.
+    Args:
+        solver: any :class:`taskqp.solvers.base.Solver` (STPIK, HQP, ``taskqp.make_solver(...)``).
+        state: the start state.
+        duration: run length [s].
+        dt: control period [s].
+        on_step: ``on_step(t, state)`` called before each solve (move obstacles, change targets,
+            enable or disable tasks).
+        progress: ``progress(done, total, label)`` callback.
+        label: the progress label.
+
+    Returns:
+        The :class:`SimulationLog`; ``log.final_state`` is the state after the last step.
     """
     duration = as_scalar(duration, "duration", positive=True)
     dt = as_scalar(dt, "dt", positive=True)

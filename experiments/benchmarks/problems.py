@@ -21,7 +21,7 @@ import numpy as np
 import robots
 import tasks
 from taskqp import STPIK, Hierarchy
-from taskqp.simulation import DEFAULT_DT
+from taskqp.solvers.base import DEFAULT_DT
 
 #: Joint limits [rad] given to the Jaco2's continuous joints (1, 3, 5, 7) so that every joint
 #: has a set-based limit task, as in the problems' names.

@@ -23,10 +23,9 @@ import pinocchio as pin
 from experiments.kinematic.solver_scenes import build_hierarchy, make_robot, make_scene, start_state
 from experiments.plotting import new_figure, save
 from robots.rotations import quaternion_to_rotation
-from taskqp import HQP, STPIK, simulate
+from taskqp import make_solver, simulate, solver_names
 from taskqp.errors import TaskqpError
 from taskqp.solvers.hqp.backends import BACKENDS
-from taskqp.solvers.mink.adapter import MinkIK
 from taskqp.tools.campaign import run_campaign
 from taskqp.tools.cli import format_table
 from taskqp.tools.registry import Experiment, Option, RunContext
@@ -39,17 +38,28 @@ SUCCESS_ANGLE_TOL = 0.05  # [rad]
 VIOLATION_BINS = (0.0, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1, np.inf)
 
 
-def make_solver(name: str, hierarchy, dt: float):
-    """A solver by campaign name; "stpik-sns" is the fast search with saturation in the null space."""
-    if name == "stpik-sns":
-        return STPIK(hierarchy, search="fast", saturation="null-space")
-    if name.startswith("stpik-"):
-        return STPIK(hierarchy, search=name.removeprefix("stpik-"))
-    if name.startswith("hqp-"):
-        return HQP(hierarchy, name.removeprefix("hqp-"), dt=dt)
-    if name == "mink":
-        return MinkIK(hierarchy, dt=dt)
-    raise TaskqpError(f"unknown solver {name!r}; valid: {', '.join(SOLVERS)}")
+def parse_solvers(text: str) -> tuple[str, ...]:
+    """The ``--solvers`` option: comma-separated registered names (empty: :data:`SOLVERS`).
+
+    Args:
+        text: e.g. "stpik-fast,hqp-proxqp".
+
+    Returns:
+        The names, in the order given.
+
+    Raises:
+        TaskqpError: an unknown or repeated name (the message lists the registered ones).
+    """
+    if not text.strip():
+        return SOLVERS
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    valid = solver_names()
+    unknown = [n for n in names if n not in valid]
+    if unknown or len(set(names)) != len(names):
+        raise TaskqpError(
+            f"--solvers {text!r}: unknown or repeated names {unknown or names}; registered: {', '.join(valid)}"
+        )
+    return names
 
 
 def _pose_errors(hierarchy, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -101,7 +111,7 @@ def run_scene(job: SceneJob) -> dict:
     for name in solvers:
         hierarchy = build_hierarchy(scene, robot)
         try:
-            log = simulate(make_solver(name, hierarchy, dt), start_state(scene, robot), duration, dt=dt)
+            log = simulate(make_solver(name, hierarchy, dt=dt), start_state(scene, robot), duration, dt=dt)
         except TaskqpError as err:
             runs[name] = {"failed": str(err).splitlines()[0]}
             continue
@@ -251,7 +261,7 @@ def run(ctx: RunContext) -> dict:
     scenes, duration, dt = options["scenes"], options["duration"], options["dt"]
     if scenes < 1 or options["workers"] < 0:
         raise TaskqpError(f"--scenes must be >= 1 and --workers >= 0, got {scenes} and {options['workers']}")
-    solvers = SOLVERS
+    solvers = parse_solvers(options["solvers"])
     jobs = [SceneJob(i, options["seed"], duration, dt, solvers) for i in range(scenes)]
     results = run_campaign(
         run_scene,
@@ -296,6 +306,12 @@ EXPERIMENT = Experiment(
         Option("duration", float, 5.0, "closed-loop duration of each run [s]"),
         Option("dt", float, 0.01, "control period [s]"),
         Option("seed", int, 0, "campaign seed"),
+        Option(
+            "solvers",
+            str,
+            "",
+            "comma-separated solver names from the taskqp.solvers registry (default: all built-in)",
+        ),
         Option("workers", int, 0, "local worker processes; 0: one per core, 1: in this process"),
         Option(
             "scheduler", str, "", "Dask scheduler address (tcp://host:8786) to run the scenes on a cluster"

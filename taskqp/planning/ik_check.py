@@ -26,7 +26,7 @@ from robots import UVMS
 from taskqp.planning.scene import Scene
 from taskqp.planning.suite import TaskSuite, build_suite
 from taskqp.planning.trajectory import Trajectory
-from taskqp.solvers.stpik.solver import STPIK
+from taskqp.solvers.base import Solver, make_solver
 
 
 @dataclass(frozen=True)
@@ -73,9 +73,15 @@ def safety_margin(thresholds, value: float) -> float:
 
 
 class IKCheck:
-    """``IKCheck(robot, suite, config).run(trajectory, scene, q_start)`` -> :class:`IKCheckResult`."""
+    """``IKCheck(robot, suite, config).run(trajectory, scene, q_start)`` -> :class:`IKCheckResult`.
 
-    def __init__(self, robot: UVMS, suite: TaskSuite, config: IKCheckConfig | None = None) -> None:
+    ``solver``: the registered solver name (:func:`taskqp.make_solver`) simulated, STPIK's fast
+    search by default as in the thesis; it must report each task's error in ``task_errors``."""
+
+    def __init__(
+        self, robot: UVMS, suite: TaskSuite, config: IKCheckConfig | None = None, solver: str = "stpik-fast"
+    ) -> None:
+        self.solver_name = solver
         self.robot = robot
         self.suite = suite
         self.config = config or IKCheckConfig()
@@ -85,7 +91,7 @@ class IKCheck:
         cfg = self.config
         begin = time.perf_counter()
         built = build_suite(self.robot, self.suite, scene, trajectory)
-        solver = STPIK(built.hierarchy)
+        solver: Solver = make_solver(self.solver_name, built.hierarchy, dt=cfg.dt)
         safety = {task.name: task for task in built.set_based()}
         margins = {name: np.inf for name in safety}
         steps = int(np.ceil((trajectory.duration + cfg.settle) / cfg.dt)) + 1

@@ -1,16 +1,95 @@
-"""Evaluating one task for a solver, shared by the solvers: the checked Jacobian, the CLIK
-reference of an equality task (Eq. 2.43) and the error the reports give."""
+"""The one question every solver asks a task per step: its rows for a state and a time.
+
+An equality task gives its Jacobian J and the CLIK reference rate r = sigma_dot_d + K sigma_tilde
+(Eq. 2.43); a set-based task gives its value sigma and, as the solver needs it, either the rate
+bounds keeping its next-step value sigma + J zeta dt within the safety thresholds (HQP, mink:
+``set_based="bounds"``) or, when past an activation threshold, the equality row that drives it
+to the crossed safety threshold (Eq. 4.1, STPIK: ``set_based="activated"``, Jacobians evaluated
+for the active tasks only). Every task's error is measured once for the report. Jacobian shapes
+and non-finite values are checked here, for every solver.
+"""
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 
-from taskqp.errors import SolverError
-from tasks import EqualityTask, SetBasedTask
+from taskqp.errors import SolverError, TaskqpError
+from taskqp.hierarchy.levels import Hierarchy
+from tasks import EqualityTask, SetBasedTask, Side
+
+SET_BASED_MODES = ("bounds", "activated")
+
+
+@dataclass(frozen=True)
+class LevelRows:
+    """One level at one state: equality rows (A, r) and set-based rows (C, lower, upper).
+
+    ``A`` (m, nv), ``r`` (m,) [task units/s]: the level's equality Jacobians and references, in
+    the order of ``equality_names``; ``C`` (k, nv): the set-based Jacobian rows, with rate
+    bounds ``lower``, ``upper`` (k,) (-inf/inf for an absent side), in the order of ``set_names``
+    (empty with ``set_based="activated"``).
+    """
+
+    index: int
+    equality_names: tuple[str, ...]
+    A: np.ndarray
+    r: np.ndarray
+    set_names: tuple[str, ...]
+    C: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+    @property
+    def m(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def k(self) -> int:
+        return self.C.shape[0]
+
+
+@dataclass(frozen=True)
+class ActiveRow:
+    """A set-based task past an activation threshold (Eq. 4.1): its level, Jacobian row (nv,),
+    the rate driving it to its safety threshold [task units/s], and the side crossed."""
+
+    level: int
+    name: str
+    row: np.ndarray
+    rate: float
+    side: Side
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Every enabled task evaluated once: the levels' rows, the errors the report gives, the
+    set-based tasks past an activation threshold as (name, side), and (``set_based="activated"``)
+    their rows in level order."""
+
+    levels: tuple[LevelRows, ...]
+    task_errors: dict[str, float]
+    active: tuple[tuple[str, str], ...]
+    active_rows: tuple[ActiveRow, ...] = ()
 
 
 def checked_jacobian(task, state, nv: int, level: int) -> np.ndarray:
-    """task.jacobian(state), raising SolverError naming the task if it is not (dim, nv)."""
+    """The task's Jacobian, shape-checked.
+
+    Args:
+        task: a tasks.Task.
+        state: the robot state.
+        nv: the robot's velocity dimension.
+        level: the task's level (named in the error).
+
+    Returns:
+        J (task.dim, nv).
+
+    Raises:
+        SolverError: the Jacobian is not (task.dim, nv).
+    """
     J = task.jacobian(state)
     if J.shape != (task.dim, nv):
         raise SolverError(
@@ -21,16 +100,177 @@ def checked_jacobian(task, state, nv: int, level: int) -> np.ndarray:
 
 
 def clik_reference(task: EqualityTask, state, t: float) -> tuple[np.ndarray, float]:
-    """(sigma_dot_d + K sigma_tilde, ||sigma_tilde||): the reference rate of Eq. (2.43) and the error norm."""
+    """The CLIK reference of an equality task (Eq. 2.43).
+
+    Args:
+        task: the equality task.
+        state: the robot state.
+        t: time [s] on the references' clock.
+
+    Returns:
+        (sigma_dot_d + K sigma_tilde [task units/s], ||sigma_tilde|| [task units]).
+    """
     error = task.error(state, t)
     _, desired_rate = task.reference(t)
-    return desired_rate + task.gain * error, float(np.linalg.norm(error))
+    return desired_rate + task.gain * error, math.sqrt(error @ error)
 
 
-def set_based_value(task: SetBasedTask, state) -> tuple[float, float]:
-    """(sigma, depth past the safety thresholds) of a set-based task (Fig. 4.1)."""
-    value = float(task.value(state)[0])
-    return value, task.thresholds.depth_past_safety(value)
+def rate_bounds(task: SetBasedTask, value: float, dt: float) -> tuple[float, float]:
+    """Bounds on J zeta keeping the next-step value within the safety thresholds.
+
+    Args:
+        task: the set-based task.
+        value: its value sigma now [task units].
+        dt: the control period [s].
+
+    Returns:
+        (lower, upper) [task units/s]; -inf/inf for an absent side.
+    """
+    th = task.thresholds
+    lower = -np.inf if th.lower_safety is None else (th.lower_safety - value) / dt
+    upper = np.inf if th.upper_safety is None else (th.upper_safety - value) / dt
+    return lower, upper
 
 
-__all__ = ["checked_jacobian", "clik_reference", "set_based_value"]
+class Evaluator:
+    """``Evaluator(hierarchy, set_based=..., dt=...).evaluate(state, t) -> Evaluation``; the list
+    of enabled tasks is re-read when the hierarchy's version changes."""
+
+    def __init__(self, hierarchy: Hierarchy, *, set_based: str = "bounds", dt: float | None = None) -> None:
+        if set_based not in SET_BASED_MODES:
+            raise TaskqpError(f"set_based must be one of {SET_BASED_MODES}, got {set_based!r}")
+        if set_based == "bounds" and (dt is None or not dt > 0):
+            raise TaskqpError(f"set_based='bounds' needs the control period dt > 0 [s], got {dt!r}")
+        self.hierarchy = hierarchy
+        self.nv = hierarchy.robot.nv
+        self.dt = dt
+        self._bounds = set_based == "bounds"
+        self._version = -1
+        self._plan: list[list[tuple[object, bool]]] = []
+        self._empty = np.zeros((0, self.nv))
+        self._none = np.zeros(0)
+
+    def plan(self) -> list[list[tuple[object, bool]]]:
+        """Per level, the enabled tasks as (task, is_set_based), rebuilt when the hierarchy changes.
+
+        Returns:
+            One list per enabled level.
+        """
+        if self._version != self.hierarchy.version:
+            self._plan = [
+                [(task, isinstance(task, SetBasedTask)) for task in level]
+                for level in self.hierarchy.enabled_levels()
+            ]
+            self._version = self.hierarchy.version
+        return self._plan
+
+    def evaluate(self, state, t: float) -> Evaluation:
+        """Evaluate every enabled task once.
+
+        Args:
+            state: the robot state.
+            t: time [s] on the references' clock.
+
+        Returns:
+            The :class:`Evaluation`.
+
+        Raises:
+            SolverError: a Jacobian has the wrong shape, or a Jacobian, value or reference is
+                NaN/inf (the message names the task and level).
+        """
+        nv, bounds, empty, none = self.nv, self._bounds, self._empty, self._none
+        levels: list[LevelRows] = []
+        errors: dict[str, float] = {}
+        active: list[tuple[str, str]] = []
+        active_rows: list[ActiveRow] = []
+        checksum = 0.0
+        for index, entries in enumerate(self.plan()):
+            eq_names, eq_rows, eq_rates = [], [], []
+            set_names, set_rows, lowers, uppers = [], [], [], []
+            for task, set_based in entries:
+                if set_based:
+                    value = float(task.value(state)[0])
+                    side, errors[task.name] = task.thresholds.classify(value)
+                    if side is not None:
+                        active.append((task.name, side.value))
+                    if bounds:
+                        lo, hi = rate_bounds(task, value, self.dt)
+                        set_names.append(task.name)
+                        set_rows.append(checked_jacobian(task, state, nv, index)[0])
+                        lowers.append(lo)
+                        uppers.append(hi)
+                        if value != value:  # NaN: the bounds would be NaN
+                            checksum = math.nan
+                    elif side is not None:  # the Jacobian is needed only when active
+                        row = checked_jacobian(task, state, nv, index)[0]
+                        rate = task.activated_rate(value, side)
+                        active_rows.append(ActiveRow(index, task.name, row, rate, side))
+                        checksum += row.sum() + rate
+                    elif value != value:
+                        checksum = math.nan
+                    continue
+                J = checked_jacobian(task, state, nv, index)
+                rate, errors[task.name] = clik_reference(task, state, t)
+                eq_names.append(task.name)
+                eq_rows.append(J)
+                eq_rates.append(rate)
+            if not eq_rows:
+                A, r = empty, none
+            elif len(eq_rows) == 1:
+                A, r = eq_rows[0], eq_rates[0]
+            else:
+                A, r = np.vstack(eq_rows), np.concatenate(eq_rates)
+            if eq_rows:
+                checksum += A.sum() + r.sum()
+            if set_rows:
+                C = np.array(set_rows)
+                checksum += C.sum()
+                lower, upper = np.array(lowers), np.array(uppers)
+            else:
+                C, lower, upper = empty, none, none
+            levels.append(LevelRows(index, tuple(eq_names), A, r, tuple(set_names), C, lower, upper))
+        if not math.isfinite(checksum):
+            self._raise_non_finite(state, t)
+        return Evaluation(tuple(levels), errors, tuple(active), tuple(active_rows))
+
+    def _raise_non_finite(self, state, t: float) -> None:
+        """Name the first task whose value, Jacobian or reference rate is NaN/inf."""
+        for level, tasks in enumerate(self.hierarchy.enabled_levels()):
+            for task in tasks:
+                parts = {"Jacobian": task.jacobian(state), "value": task.value(state)}
+                if isinstance(task, EqualityTask):
+                    parts["reference rate"] = task.reference_rate(state, t)
+                for what, array in parts.items():
+                    if not np.all(np.isfinite(array)):
+                        raise SolverError(
+                            f"task {task.name!r} (level {level}) has a non-finite {what}: {array}",
+                            level=level,
+                        )
+        raise SolverError("the task values overflowed when summed (a value is too large to be finite)")
+
+
+def evaluate(hierarchy: Hierarchy, state, t: float, dt: float) -> Evaluation:
+    """One-off :meth:`Evaluator.evaluate` with rate bounds for every set-based task.
+
+    Args:
+        hierarchy: the hierarchy.
+        state: the robot state.
+        t: time [s] on the references' clock.
+        dt: the control period [s] of the rate bounds.
+
+    Returns:
+        The :class:`Evaluation`.
+    """
+    return Evaluator(hierarchy, set_based="bounds", dt=dt).evaluate(state, t)
+
+
+__all__ = [
+    "ActiveRow",
+    "Evaluation",
+    "Evaluator",
+    "LevelRows",
+    "checked_jacobian",
+    "clik_reference",
+    "evaluate",
+    "rate_bounds",
+]

@@ -1,4 +1,8 @@
-"""What a solver returns: the reference velocity zeta_d and what it decided on the way."""
+"""What a solver returns: the reference velocity zeta_d and what it decided on the way.
+
+:class:`SolverReport` holds the fields every solver fills; :class:`STPIKReport` and
+:class:`HQPReport` add their own typed fields.
+"""
 
 from __future__ import annotations
 
@@ -11,13 +15,13 @@ import numpy as np
 class SolverReport:
     """One solver step.
 
-    ``zeta``: reference velocity (robot.nv,) [nu1, nu2, qdot]. ``active``: set-based tasks past
-    an activation threshold, as (name, side). ``branch``: the active set-based tasks the chosen
-    solution keeps in the hierarchy (the others it lets go, Eq. 4.2/4.3). ``admissible``: False
-    when no branch was admissible and the all-active one was used. ``task_errors``: norm of each
-    equality task's error and each set-based task's depth past its safety threshold.
-    ``damping``: lambda per processed level of the chosen branch. ``scale``: factor (<= 1)
-    applied to respect velocity limits.
+    ``zeta``: reference velocity (robot.nv,) [nu1, nu2, qdot] [m/s, rad/s]. ``active``: set-based
+    tasks past an activation threshold, as (name, side). ``branch``: the active set-based tasks
+    the chosen solution keeps in the hierarchy (the others it lets go, Eq. 4.2/4.3).
+    ``admissible``: False when no branch was admissible and the all-active one was used.
+    ``task_errors``: norm of each equality task's error and each set-based task's depth past its
+    safety threshold. ``damping``: lambda per processed level of the chosen branch. ``scale``:
+    factor (<= 1) applied to respect velocity limits. ``time_s``: the solve's wall time [s].
     """
 
     zeta: np.ndarray
@@ -30,9 +34,30 @@ class SolverReport:
     damping: tuple[float, ...] = ()
     scale: float = 1.0
     time_s: float = 0.0
-    extra: dict = field(default_factory=dict)
 
     @property
     def saturated(self) -> bool:
         """True when the solution was scaled down to respect velocity limits."""
         return self.scale < 1.0
+
+
+@dataclass(frozen=True)
+class STPIKReport(SolverReport):
+    """An STPIK step; ``held_at_limit``: the components of zeta held at their velocity limits by
+    ``saturation="null-space"`` (indices into zeta; empty otherwise)."""
+
+    held_at_limit: tuple[int, ...] = ()
+
+
+@dataclass(frozen=True)
+class HQPReport(SolverReport):
+    """An HQP step; ``slacks``: each set-based task's slack v [task units/s]; ``qps``: QPs solved;
+    ``iterations`` and ``status``: the backend's, per solved QP."""
+
+    slacks: dict[str, float] = field(default_factory=dict)
+    qps: int = 0
+    iterations: tuple[int, ...] = ()
+    status: tuple[str, ...] = ()
+
+
+__all__ = ["HQPReport", "STPIKReport", "SolverReport"]

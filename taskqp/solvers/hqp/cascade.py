@@ -2,7 +2,7 @@
 
 The baseline STPIK is compared with (Kanoun et al. 2011, Escande et al. 2014 style). Each step:
 
-1. every enabled task is evaluated once (:func:`taskqp.solvers.hqp.problem.evaluate`): an equality
+1. every enabled task is evaluated once (:class:`taskqp.solvers.evaluation.Evaluator`): an equality
    task gives its Jacobian and CLIK reference r = sigma_dot_d + K sigma_tilde (Eq. 2.43); a
    set-based task gives the inequality on its next-step value,
    sigma_s,l <= sigma + J zeta dt <= sigma_s,u (its safety thresholds, Fig. 4.1);
@@ -30,8 +30,8 @@ Report (same fields as STPIK's): ``active`` the set-based tasks past an activati
 whose inequality is binding at the solution; ``admissible`` False when some set-based task had
 to be relaxed (nonzero slack: its next-step value leaves its safety thresholds); ``damping``
 sqrt(rho) per solved level (the Tikhonov term is damped least squares, Eq. 2.44);
-``extra["slacks"]`` each set-based task's slack v (rate units), ``extra["qps"]`` the number
-of QPs solved, ``extra["iterations"]``, ``extra["status"]`` per solved level.
+and, typed in :class:`~taskqp.solvers.report.HQPReport`, ``slacks`` each set-based task's slack v
+(rate units), ``qps`` the number of QPs solved, ``iterations`` and ``status`` per solved QP.
 """
 
 from __future__ import annotations
@@ -43,23 +43,21 @@ import numpy as np
 from robots.validation import as_scalar, as_vector
 from taskqp.errors import SolverError, TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
-from taskqp.simulation import DEFAULT_DT
+from taskqp.solvers.base import DEFAULT_DT, velocity_bounds
+from taskqp.solvers.evaluation import Evaluation, Evaluator, LevelRows
 from taskqp.solvers.hqp.backends import BACKENDS, make_backend, require
 from taskqp.solvers.hqp.daqp_native import DAQPHierarchy
 from taskqp.solvers.hqp.problem import (
     Constraints,
-    Evaluation,
     LevelQP,
-    LevelRows,
     QPResult,
     assemble,
-    evaluate,
     kkt_residuals,
     minimum_norm_rows,
     slack_of,
     strictly_active,
 )
-from taskqp.solvers.report import SolverReport
+from taskqp.solvers.report import HQPReport
 
 #: rho of the Tikhonov term: it only has to make every QP strictly convex (the minimum-norm
 #: level does the selection); it biases a level's task rates by ~rho / s_min^2 (< 1e-7 on the
@@ -70,19 +68,6 @@ DEFAULT_REGULARIZATION = 1e-9
 RESIDUAL_TOLERANCE = 1e-6
 #: A set-based row closer than this to a bound (rate units) counts as binding.
 BINDING_TOLERANCE = 1e-7
-
-
-def velocity_bounds(robot, velocity_limits) -> np.ndarray:
-    """|zeta| <= b (nv,): default vehicle unbounded, joints from the arm; np.inf disables."""
-    nv = robot.nv
-    if velocity_limits is None:
-        limits = np.full(nv, np.inf)
-        limits[robot.arm_slice] = robot.arm.velocity_limits
-        return limits
-    limits = np.broadcast_to(np.asarray(velocity_limits, dtype=float), (nv,)).copy()
-    if np.any(np.isnan(limits)) or np.any(limits <= 0):
-        raise TaskqpError(f"velocity_limits must be > 0 (inf allowed), got {velocity_limits!r}")
-    return limits
 
 
 class HQP:
@@ -129,6 +114,7 @@ class HQP:
         self._native = DAQPHierarchy() if backend == "daqp-hierarchical" else None
         self._qp_backend = None if self._native is not None else make_backend(backend)
         self._version = hierarchy.version
+        self._evaluator = Evaluator(hierarchy, set_based="bounds", dt=self.dt)
 
     # ------------------------------------------------------------------ the cascade
     def _solve_level(self, rows: LevelRows, qp: LevelQP) -> QPResult:
@@ -200,14 +186,25 @@ class HQP:
         }
 
     # ------------------------------------------------------------------ public
-    def solve(self, state, t: float = 0.0) -> SolverReport:
-        """zeta_d for ``state`` at time ``t`` [s] (the references' clock)."""
+    def solve(self, state, t: float = 0.0) -> HQPReport:
+        """One step of the cascade.
+
+        Args:
+            state: the robot state.
+            t: time [s] on the references' clock.
+
+        Returns:
+            The :class:`~taskqp.solvers.report.HQPReport` (``zeta`` (nv,) [m/s, rad/s]).
+
+        Raises:
+            SolverError: a backend failed (level and status named) or a task is malformed.
+        """
         start = time.perf_counter()
         if self.hierarchy.version != self._version:
             self._version = self.hierarchy.version
             if self._qp_backend is not None:
                 self._qp_backend.reset()
-        evaluation = evaluate(self.hierarchy, state, t, self.dt)
+        evaluation = self._evaluator.evaluate(state, t)
         solve = self._hierarchical if self._native is not None else self._cascade
         zeta, info = solve(evaluation.levels)
         if not np.all(np.isfinite(zeta)):
@@ -215,7 +212,7 @@ class HQP:
                 f"HQP ({self.backend}) produced a non-finite solution; check the tasks' Jacobians and gains"
             )
         slacks, binding = self._set_based_outcome(evaluation, zeta)
-        return SolverReport(
+        return HQPReport(
             zeta=zeta,
             solver=f"{self.name}-{self.backend}",
             active=evaluation.active,
@@ -226,12 +223,10 @@ class HQP:
             damping=info["damping"],
             scale=1.0,
             time_s=time.perf_counter() - start,
-            extra={
-                "slacks": slacks,
-                "qps": len(info["status"]),
-                "iterations": info["iterations"],
-                "status": info["status"],
-            },
+            slacks=slacks,
+            qps=len(info["status"]),
+            iterations=tuple(info["iterations"]),
+            status=tuple(info["status"]),
         )
 
     @staticmethod
@@ -256,4 +251,4 @@ class HQP:
         return slacks, tuple(binding)
 
 
-__all__ = ["DEFAULT_REGULARIZATION", "HQP", "velocity_bounds"]
+__all__ = ["DEFAULT_REGULARIZATION", "HQP", "velocity_bounds"]  # velocity_bounds: re-exported

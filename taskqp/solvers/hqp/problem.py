@@ -1,6 +1,6 @@
-"""Build the hierarchical QP (thesis §2.4.6): evaluate the tasks once per step, assemble one QP
-per level, check a QP's KKT residuals. Building is kept apart from solving (taskqp.solvers.hqp.cascade) so
-tests and benchmarks can inspect or replay the problems.
+"""Build the hierarchical QP (thesis §2.4.6): assemble one QP per level from the tasks' rows
+(:mod:`taskqp.solvers.evaluation`), check a QP's KKT residuals. Building is kept apart from
+solving (taskqp.solvers.hqp.cascade) so tests and benchmarks can inspect or replay the problems.
 
 Per level i, with variables x = [zeta (nv); v (k_i)]:
 
@@ -35,9 +35,7 @@ import numpy as np
 from scipy.linalg import lapack
 
 from taskqp.errors import SolverError
-from taskqp.hierarchy.levels import Hierarchy
-from taskqp.solvers.evaluation import checked_jacobian, clik_reference, set_based_value
-from tasks import SetBasedTask
+from taskqp.solvers.evaluation import Evaluation, LevelRows, evaluate, rate_bounds
 
 #: The set-based rows passed down are widened by this [rate units] on both sides. The solution
 #: of a level satisfies its constraints only to the solver's tolerance, and where a bound is
@@ -51,117 +49,6 @@ DUAL_TOLERANCE = 1e-7
 #: Singular values of the stacked equality rows below this (relative to the largest) count as
 #: zero: those directions are dropped from E.
 DEPENDENCE_TOLERANCE = 1e-9
-
-
-@dataclass(frozen=True)
-class LevelRows:
-    """One level at one state: equality rows (A, r) and set-based rows (C, lower, upper).
-
-    ``A`` (m, nv), ``r`` (m,): the level's equality Jacobians and references, in the order of
-    ``equality_names``; ``C`` (k, nv): the set-based Jacobian rows, with rate bounds ``lower``,
-    ``upper`` (k,) (-inf/inf for an absent side), in the order of ``set_names``.
-    """
-
-    index: int
-    equality_names: tuple[str, ...]
-    A: np.ndarray
-    r: np.ndarray
-    set_names: tuple[str, ...]
-    C: np.ndarray
-    lower: np.ndarray
-    upper: np.ndarray
-
-    @property
-    def m(self) -> int:
-        return self.A.shape[0]
-
-    @property
-    def k(self) -> int:
-        return self.C.shape[0]
-
-
-@dataclass(frozen=True)
-class Evaluation:
-    """Every enabled task evaluated once: the levels' rows, the errors the report gives, and
-    the set-based tasks past an activation threshold, as (name, side) (Eq. 4.1)."""
-
-    levels: tuple[LevelRows, ...]
-    task_errors: dict[str, float]
-    active: tuple[tuple[str, str], ...]
-
-
-def rate_bounds(task: SetBasedTask, value: float, dt: float) -> tuple[float, float]:
-    """Bounds on J zeta keeping the next-step value sigma + J zeta dt within the safety
-    thresholds (-inf/inf for an absent side)."""
-    th = task.thresholds
-    lower = -np.inf if th.lower_safety is None else (th.lower_safety - value) / dt
-    upper = np.inf if th.upper_safety is None else (th.upper_safety - value) / dt
-    return lower, upper
-
-
-def evaluate(hierarchy: Hierarchy, state, t: float, dt: float) -> Evaluation:
-    """Evaluate every enabled task once (value, Jacobian, CLIK reference of Eq. 2.43).
-
-    Raises :class:`SolverError` naming the task if a Jacobian, value or reference is NaN/inf
-    or a Jacobian has the wrong shape.
-    """
-    nv = hierarchy.robot.nv
-    levels: list[LevelRows] = []
-    errors: dict[str, float] = {}
-    active: list[tuple[str, str]] = []
-    parts: list[tuple[int, str, np.ndarray, str, np.ndarray]] = []  # to name a non-finite task
-    total = 0.0
-    for index, tasks in enumerate(hierarchy.enabled_levels()):
-        eq_names, eq_rows, eq_rates = [], [], []
-        set_names, set_rows, lowers, uppers = [], [], [], []
-        for task in tasks:
-            J = checked_jacobian(task, state, nv, index)
-            if isinstance(task, SetBasedTask):
-                value, errors[task.name] = set_based_value(task, state)
-                parts.append((index, task.name, J, "value", np.array([value])))
-                side = task.thresholds.crossed(value)
-                if side is not None:
-                    active.append((task.name, side.value))
-                lo, hi = rate_bounds(task, value, dt)
-                set_names.append(task.name)
-                set_rows.append(J[0])
-                lowers.append(lo)
-                uppers.append(hi)
-                continue
-            rate, errors[task.name] = clik_reference(task, state, t)
-            parts.append((index, task.name, J, "reference rate", rate))
-            eq_names.append(task.name)
-            eq_rows.append(J)
-            eq_rates.append(rate)
-        rows = LevelRows(
-            index=index,
-            equality_names=tuple(eq_names),
-            A=np.vstack(eq_rows) if eq_rows else np.zeros((0, nv)),
-            r=np.concatenate(eq_rates) if eq_rates else np.zeros(0),
-            set_names=tuple(set_names),
-            C=np.array(set_rows) if set_rows else np.zeros((0, nv)),
-            lower=np.array(lowers),
-            upper=np.array(uppers),
-        )
-        # one sum per array: NaN/inf anywhere makes it non-finite (the bounds may be infinite,
-        # a NaN value makes them NaN)
-        total += float(rows.A.sum()) + float(rows.r.sum()) + float(rows.C.sum())
-        if np.isnan(rows.lower).any() or np.isnan(rows.upper).any():
-            total = np.nan
-        levels.append(rows)
-    if not np.isfinite(total):
-        _raise_non_finite(parts)
-    return Evaluation(tuple(levels), errors, tuple(active))
-
-
-def _raise_non_finite(parts) -> None:
-    for index, name, J, what, array in parts:
-        for label, values in (("Jacobian", J), (what, array)):
-            if not np.all(np.isfinite(values)):
-                raise SolverError(
-                    f"task {name!r} (level {index}) has a non-finite {label}: {values}", level=index
-                )
-    raise SolverError("the task values overflowed when summed (a value is too large to be finite)")
 
 
 @dataclass

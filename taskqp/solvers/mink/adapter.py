@@ -17,7 +17,8 @@ robot (:mod:`taskqp.solvers.mink.mujoco_model`):
 - the arm's velocity limits -> ``mink.VelocityLimit``.
 
 Every limit uses gain 1 (the next-step value may reach its bound, as in HQP). Other tasks
-raise TaskqpError. Obstacles are read once, at construction: they must not move.
+raise TaskqpError. The mapping is rebuilt when the hierarchy changes (``hierarchy.version``: a
+task enabled or disabled, added or removed); obstacles are read then, so they must not move.
 """
 
 from __future__ import annotations
@@ -29,8 +30,8 @@ import numpy as np
 from robots.rotations import rpy_to_rotation
 from taskqp.errors import SolverError, TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
-from taskqp.simulation import DEFAULT_DT
-from taskqp.solvers.hqp.problem import evaluate
+from taskqp.solvers.base import DEFAULT_DT
+from taskqp.solvers.evaluation import Evaluator
 from taskqp.solvers.mink.mujoco_model import CollisionSphere, qpos_of, robot_mjcf, zeta_from_qvel
 from taskqp.solvers.report import SolverReport
 from tasks import (
@@ -69,21 +70,31 @@ class MinkIK:
         except ImportError as err:
             raise TaskqpError("MinkIK needs mink and mujoco: pip install mink") from err
         self._mink = mink
+        self._mujoco = mujoco
+        if not isinstance(hierarchy, Hierarchy):
+            raise TaskqpError(f"MinkIK needs a taskqp.Hierarchy, got {type(hierarchy).__name__}")
         self.hierarchy = hierarchy
         self.robot = hierarchy.robot
         self.dt = float(dt)
         self.qp_solver = solver
         self.damping = float(damping)
+        self._evaluator = Evaluator(hierarchy, set_based="bounds", dt=self.dt)
+        self._build()
+
+    def _build(self) -> None:
+        """Map the enabled tasks onto a MuJoCo model, mink tasks and limits (module docstring)."""
+        mink = self._mink
+        self._version = self.hierarchy.version
         self._tasks: list[tuple[object, object]] = []  # (taskqp task, mink task)
         ranges: list[tuple[float, float] | None] = [None] * self.robot.n_joints
         spheres: list[CollisionSphere] = []
         pairs: list[tuple[str, str, object]] = []
         environment: list[str] = []
-        for task in (t for level in hierarchy.enabled_levels() for t in level):
+        for task in (t for level in self.hierarchy.enabled_levels() for t in level):
             self._map(task, ranges, spheres, pairs, environment)
         xml = robot_mjcf(self.robot, joint_ranges=ranges, spheres=spheres)
         xml = xml.replace("<worldbody>", "<worldbody>\n" + self._environment_body(environment), 1)
-        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.model = self._mujoco.MjModel.from_xml_string(xml)
         self.configuration = mink.Configuration(self.model)
         names = [f"joint{j + 1}" for j in range(self.robot.n_joints)]
         finite = {n: v for n, v in zip(names, self.robot.arm.velocity_limits) if np.isfinite(v)}
@@ -191,8 +202,21 @@ class MinkIK:
 
     # ------------------------------------------------------------------ public
     def solve(self, state, t: float = 0.0) -> SolverReport:
-        """zeta_d for ``state`` from one mink.solve_ik call."""
-        evaluation = evaluate(self.hierarchy, state, t, self.dt)  # errors and activations, for the report
+        """zeta_d for ``state`` from one mink.solve_ik call.
+
+        Args:
+            state: the robot state.
+            t: time [s] on the references' clock.
+
+        Returns:
+            The :class:`~taskqp.solvers.report.SolverReport` (``zeta`` (nv,) [m/s, rad/s]).
+
+        Raises:
+            SolverError: mink found no solution or returned a non-finite one.
+        """
+        if self.hierarchy.version != self._version:
+            self._build()
+        evaluation = self._evaluator.evaluate(state, t)  # errors and activations, for the report
         start = time.perf_counter()
         self.configuration.update(qpos_of(self.robot, state))
         self._set_targets(state, t)

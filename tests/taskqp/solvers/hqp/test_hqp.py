@@ -110,7 +110,7 @@ def test_infeasible_level_gives_least_violation(jaco2):
     vmax = jaco2.arm.velocity_limits[3]
     assert report.zeta[3] == pytest.approx(-vmax, abs=1e-8)
     assert not report.admissible
-    assert report.extra["slacks"]["joint_limit_3"] == pytest.approx(-vmax - (1.65 - 1.85) / 0.01, abs=1e-6)
+    assert report.slacks["joint_limit_3"] == pytest.approx(-vmax - (1.65 - 1.85) / 0.01, abs=1e-6)
 
 
 def test_conflicting_set_tasks_of_one_level_share_the_violation(jaco2):
@@ -124,7 +124,7 @@ def test_conflicting_set_tasks_of_one_level_share_the_violation(jaco2):
     )
     report = HQP(Hierarchy([[above, below]]), velocity_limits=np.inf).solve(jaco2.state())
     assert report.zeta[0] == pytest.approx(0.0, abs=1e-8)
-    assert report.extra["slacks"] == pytest.approx({"above": -100.0, "below": 100.0})
+    assert report.slacks == pytest.approx({"above": -100.0, "below": 100.0})
 
 
 def test_nan_jacobian_raises_naming_the_task(jaco2):
@@ -241,7 +241,7 @@ def test_report_fields(jaco2):
     report = HQP(Hierarchy([limit, pose])).solve(state)
     assert report.zeta.shape == (7,) and set(report.task_errors) == {"joint_limit_3", "ee_pose"}
     assert report.active == (("joint_limit_3", "upper"),) and report.solver == "hqp-proxqp"
-    assert report.time_s > 0 and report.extra["qps"] >= 1
+    assert report.time_s > 0 and report.qps >= 1
 
 
 @pytest.mark.parametrize("backend", ["proxqp", "daqp-hierarchical"])

@@ -201,7 +201,7 @@ def test_null_space_saturation_respects_limits_and_tracks_better(jaco2):
     assert scaled.saturated and np.all(np.abs(sns.zeta) <= limits + 1e-12)
     J, r = task.jacobian(state), task.reference_rate(state)
     assert np.linalg.norm(J @ sns.zeta - r) < 0.8 * np.linalg.norm(J @ scaled.zeta - r)
-    assert sns.extra["saturated"]
+    assert sns.held_at_limit
 
 
 def test_null_space_saturation_keeps_set_based_tasks_admissible(jaco2):

@@ -1,0 +1,277 @@
+"""The activation tree of STPIK and its search (thesis §4.1, Algorithm 1).
+
+With j set-based tasks past an activation threshold, a branch is one on/off choice per task:
+the tasks kept on join the hierarchy at their level (driven to their safety threshold, Eq. 4.1),
+the others are let go. A branch is admissible when its solution moves every active task, kept
+on or let go, away from the bound it crossed (Eq. 4.2/4.3; a rate of exactly zero counts as
+admissible). The highest-norm admissible branch wins; if none is, the all-active one is used.
+
+:class:`ActivationTree` computes a branch's solution level by level and remembers each node (a
+level with the choices made down to it), so branches share the levels of their common prefix.
+:func:`search_exhaustive` visits all 2^j leaves; :func:`search_fast` enumerates the subsets of
+the "eligible" tasks (those whose activated rate already points inside, the only ones a kept-on
+task can be) when there are few, grows/prunes greedily when there are many, and falls back to
+a bounded grow/prune over all active tasks. It is a heuristic; its agreement with the exhaustive
+search is measured by tests/taskqp/solvers/stpik/test_stpik_search.py.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from taskqp.solvers.evaluation import ActiveRow
+from taskqp.solvers.stpik.levels import Block, LevelRecursion, Node, stack_level
+from tasks import SetBasedTask, Side
+
+#: Two solution norms closer than this (relative) are a tie, broken by fewer tasks kept on.
+NORM_TIE_TOLERANCE = 1e-9
+#: The fast search enumerates all subsets of at most this many eligible tasks, else goes greedy.
+FAST_ENUMERATION_LIMIT = 5
+
+Flags = tuple[bool, ...]
+#: (flags chosen, their node, branches evaluated, admissible).
+SearchResult = tuple[Flags, Node, int, bool]
+
+
+class ActivationTree:
+    """The branches' solutions for one step: ``tree.leaf(flags) -> Node``.
+
+    Args (constructor):
+        recursion: the level recursion (Eq. 2.48).
+        equality: per level, the equality (rows, rates) or None.
+        active: the active set-based rows, in level order (flags index them).
+    """
+
+    def __init__(
+        self, recursion: LevelRecursion, equality: Sequence[Block], active: Sequence[ActiveRow]
+    ) -> None:
+        self.recursion = recursion
+        self.equality = equality
+        self.active = active
+        levels = len(equality)
+        self.levels = levels
+        self.by_level = [[k for k, a in enumerate(active) if a.level == level] for level in range(levels)]
+        # active tasks are listed in level order, so the choices made down to a level are a prefix
+        self.upto = np.cumsum([len(ks) for ks in self.by_level]).tolist()
+        self.last = max([i for i in range(levels) if equality[i] is not None or self.by_level[i]], default=-1)
+        self.root = recursion.root()
+        self._memo: dict[tuple[int, Flags], Node] = {}
+
+    def _step(self, level: int, flags: Flags, parent: Node) -> Node:
+        """Level ``level`` for the on/off choices ``flags`` after the solution ``parent``."""
+        active = self.active
+        stacked = stack_level(self.equality[level], [active[k] for k in self.by_level[level] if flags[k]])
+        if stacked is None:
+            return parent
+        return self.recursion.step(level, stacked[0], stacked[1], parent, level < self.last)
+
+    def leaf(self, flags: Flags) -> Node:
+        """The branch's solution: the deepest node already computed for this prefix of choices
+        is reused, the levels below it are computed and remembered.
+
+        Args:
+            flags: on/off per active task.
+
+        Returns:
+            The node after the last level.
+        """
+        levels, upto, memo = self.levels, self.upto, self._memo
+        keys = [(level, flags[: upto[level]]) for level in range(levels)]
+        start, node = 0, self.root
+        for level in range(levels - 1, -1, -1):
+            found = memo.get(keys[level])
+            if found is not None:
+                start, node = level + 1, found
+                break
+        for level in range(start, levels):
+            node = self._step(level, flags, node)
+            memo[keys[level]] = node
+        return node
+
+
+def admissibility_check(active: Sequence[ActiveRow]) -> Callable[[np.ndarray], tuple[bool, list[int]]]:
+    """Algorithm 1 for all active tasks at once.
+
+    Task k is pushed out when its rate J_k zeta moves it towards the bound it crossed, i.e. the
+    negation of :meth:`tasks.SetBasedTask.pushes_inside` (Eq. 4.2/4.3).
+
+    Args:
+        active: the active set-based rows (weighted coordinates).
+
+    Returns:
+        ``check(y) -> (admissible, indices pushed out)``.
+    """
+    if not active:
+        return lambda y: (True, [])
+    rows = np.array([a.row for a in active])
+    outward = np.array([1.0 if a.side is Side.UPPER else -1.0 for a in active])
+
+    def check(y: np.ndarray) -> tuple[bool, list[int]]:
+        pushed_out = np.flatnonzero(outward * (rows @ y) > 0.0)
+        return pushed_out.size == 0, pushed_out.tolist()
+
+    return check
+
+
+def better(candidate: tuple[float, int], best: tuple[float, int] | None) -> bool:
+    """Whether (norm, tasks on) beats ``best``: higher norm wins; a tie (within
+    NORM_TIE_TOLERANCE) goes to fewer tasks kept on.
+
+    Args:
+        candidate: (||y||, number of tasks kept on).
+        best: the best so far, or None.
+
+    Returns:
+        True when ``candidate`` is better.
+    """
+    if best is None:
+        return True
+    norm, on = candidate
+    best_norm, best_on = best
+    scale = max(norm, best_norm, 1e-12)
+    if abs(norm - best_norm) <= NORM_TIE_TOLERANCE * scale:
+        return on < best_on
+    return norm > best_norm
+
+
+def search_exhaustive(tree: ActivationTree) -> SearchResult:
+    """All 2^j leaves.
+
+    Args:
+        tree: the step's activation tree.
+
+    Returns:
+        (flags, node, branches evaluated, admissible).
+    """
+    active = tree.active
+    admissible = admissibility_check(active)
+    best, best_key, evaluated = None, None, 0
+    for flags in itertools.product((False, True), repeat=len(active)):
+        node = tree.leaf(flags)
+        evaluated += 1
+        ok, _ = admissible(node.y)
+        key = (float(np.linalg.norm(node.y)), sum(flags))
+        if ok and better(key, best_key):
+            best, best_key = (flags, node), key
+    if best is None:
+        flags = (True,) * len(active)
+        return flags, tree.leaf(flags), evaluated, False
+    return best[0], best[1], evaluated, True
+
+
+class _Visits:
+    """The branches the fast search has evaluated: flags -> (admissible, norm, node, pushed out)."""
+
+    def __init__(self, tree: ActivationTree) -> None:
+        self.tree = tree
+        self.check = admissibility_check(tree.active)
+        self.seen: dict[Flags, tuple[bool, float, Node, list[int]]] = {}
+
+    def __call__(self, flags: Flags) -> tuple[bool, float, Node, list[int]]:
+        seen = self.seen
+        if flags not in seen:
+            node = self.tree.leaf(flags)
+            ok, pushed_out = self.check(node.y)
+            seen[flags] = (ok, float(np.linalg.norm(node.y)), node, pushed_out)
+        return seen[flags]
+
+    def best_of(self, candidates) -> Flags | None:
+        best, best_key = None, None
+        for flags in candidates:
+            ok, norm, _, _ = self(flags)
+            if ok and better((norm, sum(flags)), best_key):
+                best, best_key = flags, (norm, sum(flags))
+        return best
+
+
+def search_fast(tree: ActivationTree) -> SearchResult:
+    """The eligible subsets (or greedy over them), then a bounded grow/prune over all tasks.
+
+    Args:
+        tree: the step's activation tree.
+
+    Returns:
+        (flags, node, branches evaluated, admissible).
+    """
+    active = tree.active
+    visit = _Visits(tree)
+    j = len(active)
+    eligible = [k for k, a in enumerate(active) if SetBasedTask.pushes_inside(a.side, a.rate)]
+    if len(eligible) <= FAST_ENUMERATION_LIMIT:
+        candidates = []
+        for choice in itertools.product((False, True), repeat=len(eligible)):
+            flags = [False] * j
+            for k, on in zip(eligible, choice):
+                flags[k] = on
+            candidates.append(tuple(flags))
+        found = visit.best_of(candidates)
+    else:  # greedy from both ends: grow from none on; prune from all eligible on (or,
+        # if that is not admissible, from its best admissible neighbour with one task off)
+        all_eligible = tuple(k in eligible for k in range(j))
+        starts = [[False] * j]
+        if visit(all_eligible)[0]:
+            starts.append(list(all_eligible))
+        else:
+            neighbour = visit.best_of(
+                [tuple(False if i == k else f for i, f in enumerate(all_eligible)) for k in eligible]
+            )
+            if neighbour is not None:
+                starts.append(list(neighbour))
+        found = visit.best_of(
+            [f for f in (_grow_and_prune(visit, start, eligible) for start in starts) if f is not None]
+        )
+    if found is None:
+        found = _grow_and_prune(visit, [False] * j, list(range(j)))
+    if found is None:
+        flags = (True,) * j
+        return flags, tree.leaf(flags), len(visit.seen) + (flags not in visit.seen), False
+    return found, visit.seen[found][2], len(visit.seen), True
+
+
+def _grow_and_prune(visit: _Visits, start: list[bool], allowed: list[int]) -> Flags | None:
+    """From ``start``, turn on the allowed tasks the solution pushes out until admissible;
+    then let tasks go one at a time while the branch stays admissible and gains norm."""
+    flags = list(start)
+    j = len(flags)
+    allowed_set = set(allowed)
+    while True:
+        ok, norm, _, pushed_out = visit(tuple(flags))
+        if ok:
+            break
+        grow = [k for k in pushed_out if k in allowed_set and not flags[k]]
+        if not grow:
+            return None
+        for k in grow:
+            flags[k] = True
+    current = (norm, sum(flags))
+    while True:
+        best: tuple[tuple[float, int], Flags] | None = None
+        for k in [k for k in range(j) if flags[k]]:
+            trial = tuple(False if i == k else f for i, f in enumerate(flags))
+            t_ok, t_norm, _, _ = visit(trial)
+            key = (t_norm, sum(trial))
+            if t_ok and better(key, current) and (best is None or better(key, best[0])):
+                best = (key, trial)
+        if best is None:
+            return tuple(flags)
+        current, flags = best[0], list(best[1])
+
+
+SEARCHES: dict[str, Callable[[ActivationTree], SearchResult]] = {
+    "fast": search_fast,
+    "exhaustive": search_exhaustive,
+}
+
+__all__ = [
+    "FAST_ENUMERATION_LIMIT",
+    "NORM_TIE_TOLERANCE",
+    "SEARCHES",
+    "ActivationTree",
+    "admissibility_check",
+    "better",
+    "search_exhaustive",
+    "search_fast",
+]
