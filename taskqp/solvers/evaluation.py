@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -144,13 +145,14 @@ class Evaluator:
         self.hierarchy = hierarchy
         self.nv = hierarchy.robot.nv
         self.dt = dt
+        self._dt = math.nan if dt is None else float(dt)
         self._bounds = set_based == "bounds"
         self._version = -1
-        self._plan: list[list[tuple[object, bool]]] = []
+        self._plan: list[list[tuple[Any, bool]]] = []  # (tasks.Task, is set-based)
         self._empty = np.zeros((0, self.nv))
         self._none = np.zeros(0)
 
-    def plan(self) -> list[list[tuple[object, bool]]]:
+    def plan(self) -> list[list[tuple[Any, bool]]]:
         """Per level, the enabled tasks as (task, is_set_based), rebuilt when the hierarchy changes.
 
         Returns:
@@ -194,7 +196,7 @@ class Evaluator:
                     if side is not None:
                         active.append((task.name, side.value))
                     if bounds:
-                        lo, hi = rate_bounds(task, value, self.dt)
+                        lo, hi = rate_bounds(task, value, self._dt)
                         set_names.append(task.name)
                         set_rows.append(checked_jacobian(task, state, nv, index)[0])
                         lowers.append(lo)

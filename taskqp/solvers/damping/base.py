@@ -49,7 +49,9 @@ class DampingInput:
     def gamma(self) -> np.ndarray:
         """U^T residual: the residual in the output singular basis (gamma_i of Eq. 4.15)."""
         if self._gamma is None:
-            object.__setattr__(self, "_gamma", self.U.T @ self.residual)
+            gamma = self.U.T @ self.residual
+            object.__setattr__(self, "_gamma", gamma)
+            return gamma
         return self._gamma
 
     @property

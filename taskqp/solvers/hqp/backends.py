@@ -12,6 +12,7 @@ import os
 import sys
 import warnings
 from abc import ABC, abstractmethod
+from typing import Any
 
 import numpy as np
 
@@ -99,7 +100,7 @@ class ProxQPBackend(QPBackend):
         self._proxqp = proxqp
         self.eps_abs = eps_abs
         self.max_iter = max_iter
-        self._qps: dict[int, tuple[tuple[int, int, int], object]] = {}
+        self._qps: dict[int, tuple[tuple[int, int, int], Any]] = {}  # proxsuite dense QP models
         self.builds = 0  # how many QP objects were (re)built: a warm-start health counter
 
     def reset(self) -> None:
@@ -156,7 +157,7 @@ class ProxQPBackend(QPBackend):
 
 
 #: Settings passed to each qpsolvers backend: tight tolerances, so backends can be compared.
-QPSOLVERS_SETTINGS = {
+QPSOLVERS_SETTINGS: dict[str, dict[str, Any]] = {
     # ADMM at 1e-9 runs into its iteration limit on ill-conditioned levels (compare-solvers);
     # 1e-8 with polishing stays within the cascade's residual check
     "osqp": {"eps_abs": 10 * EPS_ABS, "eps_rel": 0.0, "polish": True, "max_iter": 200_000, "verbose": False},

@@ -121,10 +121,12 @@ class HQP:
         """One QP with the KKT residual check, which decides: a finite answer within
         RESIDUAL_TOLERANCE is accepted whatever the backend's status (e.g. an iteration limit
         reached a hair above its own tolerance); a failed warm-started solve is redone cold."""
-        result = None
+        backend = self._qp_backend
+        if backend is None:  # the native hierarchy solves no level QPs
+            raise SolverError(f"HQP backend {self.backend!r} solves no level QPs", level=rows.index)
         tolerance = RESIDUAL_TOLERANCE * (1.0 + float(np.max(np.abs(qp.g), initial=0.0)))
         for cold in (False, True):
-            result = self._qp_backend.solve(qp, rows.index, cold=cold)
+            result = backend.solve(qp, rows.index, cold=cold)
             if np.all(np.isfinite(result.x)):
                 primal, dual = kkt_residuals(qp, result)
                 if primal <= tolerance and dual <= tolerance:
@@ -175,6 +177,8 @@ class HQP:
         return zeta, {"status": statuses, "iterations": iterations, "damping": tuple(damping)}
 
     def _hierarchical(self, levels: tuple[LevelRows, ...]) -> tuple[np.ndarray, dict]:
+        if self._native is None:
+            raise SolverError(f"HQP backend {self.backend!r} is not DAQP's native hierarchy")
         zeta, status, ok, iterations = self._native.solve(levels, self.weights, self.velocity_limits)
         if not ok or not np.all(np.isfinite(zeta)):
             raise SolverError(f"HQP: backend 'daqp-hierarchical' failed: status {status}", status=status)

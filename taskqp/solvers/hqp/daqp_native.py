@@ -63,7 +63,7 @@ class DAQPHierarchy:
     def problem(self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray):
         """(H, f, A, bupper, blower, sense, break_points) of DAQP's problem (module doc)."""
         nv = weights.size
-        levels = [rows for rows in levels if rows.m or rows.k]
+        levels = tuple(rows for rows in levels if rows.m or rows.k)
         # y = [A zeta (the equality tasks' rates); W^(1/2) zeta (for the minimum-norm level)]
         A_y = np.vstack([rows.A for rows in levels] + [np.diag(np.sqrt(weights))])
         n_y = A_y.shape[0]
@@ -72,7 +72,7 @@ class DAQPHierarchy:
         upper, lower = [np.zeros(n_y)], [np.zeros(n_y)]
         ends = [nv, nv + n_y]  # bounds level, then the y definitions
         offset = 0
-        for rows in levels + [minimum_norm_rows(nv, len(levels))]:
+        for rows in (*levels, minimum_norm_rows(nv, len(levels))):
             m = rows.m if rows.index < len(levels) else nv
             block = np.zeros((m + rows.k, n))
             block[:m, nv + offset : nv + offset + m] = np.eye(m)

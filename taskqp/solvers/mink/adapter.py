@@ -24,6 +24,7 @@ task enabled or disabled, added or removed); obstacles are read then, so they mu
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 
@@ -85,10 +86,10 @@ class MinkIK:
         """Map the enabled tasks onto a MuJoCo model, mink tasks and limits (module docstring)."""
         mink = self._mink
         self._version = self.hierarchy.version
-        self._tasks: list[tuple[object, object]] = []  # (taskqp task, mink task)
+        self._tasks: list[tuple[Any, Any]] = []  # (taskqp task, mink task)
         ranges: list[tuple[float, float] | None] = [None] * self.robot.n_joints
         spheres: list[CollisionSphere] = []
-        pairs: list[tuple[str, str, object]] = []
+        pairs: list[tuple[str, str, Any]] = []
         environment: list[str] = []
         for task in (t for level in self.hierarchy.enabled_levels() for t in level):
             self._map(task, ranges, spheres, pairs, environment)
@@ -143,7 +144,10 @@ class MinkIK:
             point = f"{task.name}_point"
             spheres.append(
                 CollisionSphere(
-                    point, POINT_RADIUS, (0.0, 0.0, 0.0) if task.point is None else task.point, task.frame
+                    point,
+                    POINT_RADIUS,
+                    (0.0, 0.0, 0.0) if task.point is None else tuple(task.point),
+                    task.frame,
                 )
             )
             c = task.obstacle.centre

@@ -75,7 +75,7 @@ class LevelRecursion:
         limits_y: np.ndarray,
     ) -> None:
         self._damping = damping
-        self._per_level = isinstance(damping, (list, tuple))
+        self._single: DampingStrategy | None = damping if isinstance(damping, DampingStrategy) else None
         self.nv = nv
         self.max_norm = max_norm
         self.limits_y = limits_y
@@ -94,13 +94,11 @@ class LevelRecursion:
             TaskqpError: a per-level list shorter than the hierarchy.
         """
         damping = self._damping
-        if isinstance(damping, (list, tuple)):
-            if level >= len(damping):
-                raise TaskqpError(
-                    f"damping gives {len(damping)} strategies but the hierarchy has level {level}"
-                )
-            return damping[level]
-        return damping
+        if isinstance(damping, DampingStrategy):
+            return damping
+        if level >= len(damping):
+            raise TaskqpError(f"damping gives {len(damping)} strategies but the hierarchy has level {level}")
+        return damping[level]
 
     def root(self, y: np.ndarray | None = None, N: np.ndarray | None = None) -> Node:
         """The node above the first level: y = 0 (or ``y``), N = I (None) or ``N``.
@@ -133,7 +131,7 @@ class LevelRecursion:
             A, residual = rows, rates
         else:
             A, residual = rows @ parent.N, rates - rows @ parent.y
-        strategy = self.strategy(level) if self._per_level else self._damping
+        strategy = self._single if self._single is not None else self.strategy(level)
         if A.shape[0] == 1:  # one row: the SVD in closed form
             s0 = math.sqrt(A[0] @ A[0])
             if s0 <= RANK_TOLERANCE:

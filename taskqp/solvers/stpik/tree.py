@@ -226,8 +226,8 @@ def search_fast(tree: ActivationTree) -> SearchResult:
     if found is None:
         found = _grow_and_prune(visit, [False] * j, list(range(j)))
     if found is None:
-        flags = (True,) * j
-        return flags, tree.leaf(flags), len(visit.seen) + (flags not in visit.seen), False
+        everything = (True,) * j
+        return everything, tree.leaf(everything), len(visit.seen) + (everything not in visit.seen), False
     return found, visit.seen[found][2], len(visit.seen), True
 
 
