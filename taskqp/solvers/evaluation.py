@@ -24,9 +24,10 @@ from tasks import EqualityTask, SetBasedTask, Side
 SET_BASED_MODES = ("bounds", "activated")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class LevelRows:
-    """One level at one state: equality rows (A, r) and set-based rows (C, lower, upper).
+    """One level at one state (read-only by convention; not frozen, which costs a setattr per
+    field in the solvers' hot path): equality rows (A, r) and set-based rows (C, lower, upper).
 
     ``A`` (m, nv), ``r`` (m,) [task units/s]: the level's equality Jacobians and references, in
     the order of ``equality_names``; ``C`` (k, nv): the set-based Jacobian rows, with rate
@@ -52,7 +53,7 @@ class LevelRows:
         return self.C.shape[0]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class ActiveRow:
     """A set-based task past an activation threshold (Eq. 4.1): its level, Jacobian row (nv,),
     the rate driving it to its safety threshold [task units/s], and the side crossed."""
@@ -64,7 +65,7 @@ class ActiveRow:
     side: Side
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Evaluation:
     """Every enabled task evaluated once: the levels' rows, the errors the report gives, the
     set-based tasks past an activation threshold as (name, side), and (``set_based="activated"``)
@@ -187,50 +188,55 @@ class Evaluator:
         active_rows: list[ActiveRow] = []
         checksum = 0.0
         for index, entries in enumerate(self.plan()):
-            eq_names, eq_rows, eq_rates = [], [], []
-            set_names, set_rows, lowers, uppers = [], [], [], []
+            eq_names: list[str] = []
+            eq_rows: list[np.ndarray] = []
+            eq_rates: list[np.ndarray] = []
+            if bounds:
+                set_names: list[str] = []
+                set_rows: list[np.ndarray] = []
+                bounds_lo: list[float] = []
+                bounds_hi: list[float] = []
             for task, set_based in entries:
-                if set_based:
-                    value = float(task.value(state)[0])
-                    side, errors[task.name] = task.thresholds.classify(value)
-                    if side is not None:
-                        active.append((task.name, side.value))
-                    if bounds:
-                        lo, hi = rate_bounds(task, value, self._dt)
-                        set_names.append(task.name)
-                        set_rows.append(checked_jacobian(task, state, nv, index)[0])
-                        lowers.append(lo)
-                        uppers.append(hi)
-                        if value != value:  # NaN: the bounds would be NaN
-                            checksum = math.nan
-                    elif side is not None:  # the Jacobian is needed only when active
-                        row = checked_jacobian(task, state, nv, index)[0]
-                        rate = task.activated_rate(value, side)
-                        active_rows.append(ActiveRow(index, task.name, row, rate, side))
-                        checksum += row.sum() + rate
-                    elif value != value:
-                        checksum = math.nan
+                if not set_based:
+                    J = checked_jacobian(task, state, nv, index)
+                    rate, errors[task.name] = clik_reference(task, state, t)
+                    eq_names.append(task.name)
+                    eq_rows.append(J)
+                    eq_rates.append(rate)
                     continue
-                J = checked_jacobian(task, state, nv, index)
-                rate, errors[task.name] = clik_reference(task, state, t)
-                eq_names.append(task.name)
-                eq_rows.append(J)
-                eq_rates.append(rate)
+                value = float(task.value(state)[0])
+                side, errors[task.name] = task.thresholds.classify(value)
+                if value != value:  # NaN (the bounds would be NaN, the activation undecided)
+                    checksum = math.nan
+                if bounds:
+                    lo, hi = rate_bounds(task, value, self._dt)
+                    set_names.append(task.name)
+                    set_rows.append(checked_jacobian(task, state, nv, index)[0])
+                    bounds_lo.append(lo)
+                    bounds_hi.append(hi)
+                if side is not None:
+                    active.append((task.name, side.value))
+                    if not bounds:  # the Jacobian is needed only when active
+                        row = checked_jacobian(task, state, nv, index)[0]
+                        activated = task.activated_rate(value, side)
+                        active_rows.append(ActiveRow(index, task.name, row, activated, side))
+                        checksum += row.sum() + activated
             if not eq_rows:
                 A, r = empty, none
-            elif len(eq_rows) == 1:
-                A, r = eq_rows[0], eq_rates[0]
             else:
-                A, r = np.vstack(eq_rows), np.concatenate(eq_rates)
-            if eq_rows:
+                if len(eq_rows) == 1:
+                    A, r = eq_rows[0], eq_rates[0]
+                else:
+                    A, r = np.vstack(eq_rows), np.concatenate(eq_rates)
                 checksum += A.sum() + r.sum()
-            if set_rows:
+            if bounds and set_rows:
                 C = np.array(set_rows)
                 checksum += C.sum()
-                lower, upper = np.array(lowers), np.array(uppers)
+                lower, upper = np.array(bounds_lo), np.array(bounds_hi)
+                names: tuple[str, ...] = tuple(set_names)
             else:
-                C, lower, upper = empty, none, none
-            levels.append(LevelRows(index, tuple(eq_names), A, r, tuple(set_names), C, lower, upper))
+                C, lower, upper, names = empty, none, none, ()
+            levels.append(LevelRows(index, tuple(eq_names) if eq_names else (), A, r, names, C, lower, upper))
         if not math.isfinite(checksum):
             self._raise_non_finite(state, t)
         return Evaluation(tuple(levels), errors, tuple(active), tuple(active_rows))

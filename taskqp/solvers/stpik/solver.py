@@ -102,9 +102,9 @@ class STPIK:
         """The equality blocks per level and the active rows, in y coordinates (Eq. 2.41)."""
         active = list(evaluation.active_rows)
         if not self._weighted:
-            return [(lv.A, lv.r) if lv.m else None for lv in evaluation.levels], active
+            return [(lv.A, lv.r) if lv.equality_names else None for lv in evaluation.levels], active
         w = self._w_inv_sqrt
-        equality = [(lv.A * w, lv.r) if lv.m else None for lv in evaluation.levels]
+        equality = [(lv.A * w, lv.r) if lv.equality_names else None for lv in evaluation.levels]
         return equality, [ActiveRow(a.level, a.name, a.row * w, a.rate, a.side) for a in active]
 
     def solve(self, state, t: float = 0.0) -> STPIKReport:
