@@ -11,6 +11,10 @@ steps to converge (from when the end-effector stays within tolerance), time per 
 p95, p99; each solver's own ``report.time_s``), and runs that raised (e.g. mink's QP is
 infeasible when a joint starts outside its limits). Writes summary.json, a time-per-step box
 plot and a violation histogram, prints the table.
+
+``--solvers a,b,c`` picks the solvers by their registered names (:func:`taskqp.make_solver`,
+entry-point group ``taskqp.solvers``: a solver another package registers can be compared too);
+the default is :data:`SOLVERS`.
 """
 
 from __future__ import annotations

@@ -134,6 +134,27 @@ def rate_bounds(task: SetBasedTask, value: float, dt: float) -> tuple[float, flo
     return lower, upper
 
 
+@dataclass(frozen=True)
+class _LevelPlan:
+    """One enabled level as the evaluator walks it: (task, is set-based) in order, and the
+    names of its equality and set-based tasks (fixed until the hierarchy changes)."""
+
+    index: int
+    entries: tuple[tuple[Any, bool], ...]
+    equality_names: tuple[str, ...]
+    set_names: tuple[str, ...]
+
+    @classmethod
+    def of(cls, index: int, tasks) -> _LevelPlan:
+        entries = tuple((task, isinstance(task, SetBasedTask)) for task in tasks)
+        return cls(
+            index,
+            entries,
+            tuple(task.name for task, set_based in entries if not set_based),
+            tuple(task.name for task, set_based in entries if set_based),
+        )
+
+
 class Evaluator:
     """``Evaluator(hierarchy, set_based=..., dt=...).evaluate(state, t) -> Evaluation``; the list
     of enabled tasks is re-read when the hierarchy's version changes."""
@@ -149,20 +170,19 @@ class Evaluator:
         self._dt = math.nan if dt is None else float(dt)
         self._bounds = set_based == "bounds"
         self._version = -1
-        self._plan: list[list[tuple[Any, bool]]] = []  # (tasks.Task, is set-based)
+        self._plan: list[_LevelPlan] = []
         self._empty = np.zeros((0, self.nv))
         self._none = np.zeros(0)
 
-    def plan(self) -> list[list[tuple[Any, bool]]]:
-        """Per level, the enabled tasks as (task, is_set_based), rebuilt when the hierarchy changes.
+    def plan(self) -> list[_LevelPlan]:
+        """Per enabled level, its tasks and their names, rebuilt when the hierarchy changes.
 
         Returns:
-            One list per enabled level.
+            One :class:`_LevelPlan` per enabled level.
         """
         if self._version != self.hierarchy.version:
             self._plan = [
-                [(task, isinstance(task, SetBasedTask)) for task in level]
-                for level in self.hierarchy.enabled_levels()
+                _LevelPlan.of(index, level) for index, level in enumerate(self.hierarchy.enabled_levels())
             ]
             self._version = self.hierarchy.version
         return self._plan
@@ -187,20 +207,18 @@ class Evaluator:
         active: list[tuple[str, str]] = []
         active_rows: list[ActiveRow] = []
         checksum = 0.0
-        for index, entries in enumerate(self.plan()):
-            eq_names: list[str] = []
+        for plan in self.plan():
+            index = plan.index
             eq_rows: list[np.ndarray] = []
             eq_rates: list[np.ndarray] = []
             if bounds:
-                set_names: list[str] = []
                 set_rows: list[np.ndarray] = []
                 bounds_lo: list[float] = []
                 bounds_hi: list[float] = []
-            for task, set_based in entries:
+            for task, set_based in plan.entries:
                 if not set_based:
                     J = checked_jacobian(task, state, nv, index)
                     rate, errors[task.name] = clik_reference(task, state, t)
-                    eq_names.append(task.name)
                     eq_rows.append(J)
                     eq_rates.append(rate)
                     continue
@@ -210,7 +228,6 @@ class Evaluator:
                     checksum = math.nan
                 if bounds:
                     lo, hi = rate_bounds(task, value, self._dt)
-                    set_names.append(task.name)
                     set_rows.append(checked_jacobian(task, state, nv, index)[0])
                     bounds_lo.append(lo)
                     bounds_hi.append(hi)
@@ -232,11 +249,20 @@ class Evaluator:
             if bounds and set_rows:
                 C = np.array(set_rows)
                 checksum += C.sum()
-                lower, upper = np.array(bounds_lo), np.array(bounds_hi)
-                names: tuple[str, ...] = tuple(set_names)
+                levels.append(
+                    LevelRows(
+                        index,
+                        plan.equality_names,
+                        A,
+                        r,
+                        plan.set_names,
+                        C,
+                        np.array(bounds_lo),
+                        np.array(bounds_hi),
+                    )
+                )
             else:
-                C, lower, upper, names = empty, none, none, ()
-            levels.append(LevelRows(index, tuple(eq_names) if eq_names else (), A, r, names, C, lower, upper))
+                levels.append(LevelRows(index, plan.equality_names, A, r, (), empty, none, none))
         if not math.isfinite(checksum):
             self._raise_non_finite(state, t)
         return Evaluation(tuple(levels), errors, tuple(active), tuple(active_rows))
