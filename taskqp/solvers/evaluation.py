@@ -12,7 +12,7 @@ and non-finite values are checked here, for every solver.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -68,13 +68,14 @@ class ActiveRow:
 @dataclass(slots=True)
 class Evaluation:
     """Every enabled task evaluated once: the levels' rows, the errors the report gives, the
-    set-based tasks past an activation threshold as (name, side), and (``set_based="activated"``)
-    their rows in level order."""
+    set-based tasks past an activation threshold as (name, side), (``set_based="activated"``)
+    their rows in level order, and per level its equality (A, r), None when it has none."""
 
     levels: tuple[LevelRows, ...]
     task_errors: dict[str, float]
     active: tuple[tuple[str, str], ...]
     active_rows: tuple[ActiveRow, ...] = ()
+    equality: list[tuple[np.ndarray, np.ndarray] | None] = field(default_factory=list)
 
 
 def checked_jacobian(task, state, nv: int, level: int) -> np.ndarray:
@@ -206,6 +207,7 @@ class Evaluator:
         errors: dict[str, float] = {}
         active: list[tuple[str, str]] = []
         active_rows: list[ActiveRow] = []
+        equality: list[tuple[np.ndarray, np.ndarray] | None] = []
         checksum = 0.0
         for plan in self.plan():
             index = plan.index
@@ -224,28 +226,31 @@ class Evaluator:
                     continue
                 value = float(task.value(state)[0])
                 side, errors[task.name] = task.thresholds.classify(value)
-                if value != value:  # NaN (the bounds would be NaN, the activation undecided)
-                    checksum = math.nan
                 if bounds:
                     lo, hi = rate_bounds(task, value, self._dt)
                     set_rows.append(checked_jacobian(task, state, nv, index)[0])
                     bounds_lo.append(lo)
                     bounds_hi.append(hi)
-                if side is not None:
+                    if value != value:  # NaN: the bounds would be NaN
+                        checksum = math.nan
+                    if side is not None:
+                        active.append((task.name, side.value))
+                elif side is not None:  # the Jacobian is needed only when active
                     active.append((task.name, side.value))
-                    if not bounds:  # the Jacobian is needed only when active
-                        row = checked_jacobian(task, state, nv, index)[0]
-                        activated = task.activated_rate(value, side)
-                        active_rows.append(ActiveRow(index, task.name, row, activated, side))
-                        checksum += row.sum() + activated
+                    row = checked_jacobian(task, state, nv, index)[0]
+                    activated = task.activated_rate(value, side)
+                    active_rows.append(ActiveRow(index, task.name, row, activated, side))
+                    checksum += row.sum() + activated
             if not eq_rows:
                 A, r = empty, none
+                equality.append(None)
             else:
                 if len(eq_rows) == 1:
                     A, r = eq_rows[0], eq_rates[0]
                 else:
                     A, r = np.vstack(eq_rows), np.concatenate(eq_rates)
                 checksum += A.sum() + r.sum()
+                equality.append((A, r))
             if bounds and set_rows:
                 C = np.array(set_rows)
                 checksum += C.sum()
@@ -265,7 +270,7 @@ class Evaluator:
                 levels.append(LevelRows(index, plan.equality_names, A, r, (), empty, none, none))
         if not math.isfinite(checksum):
             self._raise_non_finite(state, t)
-        return Evaluation(tuple(levels), errors, tuple(active), tuple(active_rows))
+        return Evaluation(tuple(levels), errors, tuple(active), tuple(active_rows), equality)
 
     def _raise_non_finite(self, state, t: float) -> None:
         """Name the first task whose value, Jacobian or reference rate is NaN/inf."""

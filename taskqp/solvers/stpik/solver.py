@@ -98,13 +98,13 @@ class STPIK:
         self._evaluator = Evaluator(hierarchy, set_based="activated")
         self._label = f"{self.name}-{self.search}"
 
-    def _weigh(self, evaluation) -> tuple[list[Block], list[ActiveRow]]:
+    def _weigh(self, evaluation) -> tuple[Sequence[Block], Sequence[ActiveRow]]:
         """The equality blocks per level and the active rows, in y coordinates (Eq. 2.41)."""
-        active = list(evaluation.active_rows)
+        active = evaluation.active_rows
         if not self._weighted:
-            return [(lv.A, lv.r) if lv.equality_names else None for lv in evaluation.levels], active
+            return evaluation.equality, active
         w = self._w_inv_sqrt
-        equality = [(lv.A * w, lv.r) if lv.equality_names else None for lv in evaluation.levels]
+        equality = [None if block is None else (block[0] * w, block[1]) for block in evaluation.equality]
         return equality, [ActiveRow(a.level, a.name, a.row * w, a.rate, a.side) for a in active]
 
     def solve(self, state, t: float = 0.0) -> STPIKReport:
