@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+import importlib
+from collections.abc import Callable
+from pathlib import Path
+
 import numpy as np
 
 from robots.arm import Arm, LinkInertia, dh_transform
+from robots.errors import TaskqpError
 
 _DEG = np.pi / 180.0
+#: The shipped URDFs, their licences and provenance (robots/data/PROVENANCE.md).
+DATA = Path(__file__).resolve().parent / "data"
 
 
 def jaco2_7dof_spherical() -> Arm:
@@ -147,3 +154,80 @@ def _links(rows, masses) -> list[LinkInertia]:
         inertia = mass * np.diag([0.5 * 0.04**2 + length**2 / 12] * 2 + [0.5 * 0.04**2])
         links.append(LinkInertia(mass, 0.5 * start_i, inertia))
     return links
+
+
+def jaco2_j2s7s300_urdf() -> Arm:
+    """Kinova Jaco2 7-DOF spherical wrist with 3 fingers, Kinova's own URDF (kinova-ros
+    j2s7s300, BSD-3-Clause; meshes replaced by primitives, see robots/data/PROVENANCE.md).
+
+    The six finger joints are locked (open, 0 rad); ``ee`` is ``j2s7s300_end_effector``, the
+    tool frame, not a fingertip. Joints 1, 3, 5, 7 are continuous; 2, 4, 6 keep Kinova's
+    actuator angles (47°..313°, 30°..330°, 65°..295°), so q = 0 is outside them: use
+    ``JACO2_URDF_HOME``.
+    """
+    fingers = [f"j2s7s300_joint_finger_{i}" for i in (1, 2, 3)]
+    fingers += [f"j2s7s300_joint_finger_tip_{i}" for i in (1, 2, 3)]
+    return Arm.from_urdf(
+        DATA / "j2s7s300.urdf", ee_frame="j2s7s300_end_effector", lock=fingers, name="jaco2_j2s7s300"
+    )
+
+
+#: A joint configuration of the URDF Jaco2 within its limits [rad] (Kinova's "home" pose).
+JACO2_URDF_HOME = (4.71, 2.84, 0.0, 0.75, 4.62, 4.48, 4.88)
+
+
+def kinova_gen3_7dof_urdf() -> Arm:
+    """Kinova Gen3 7-DOF (no vision module), Kinova's URDF (ros_kortex, BSD-3-Clause; meshes
+    replaced by primitives). ``ee`` is ``end_effector_link``; joints 1, 3, 5, 7 continuous."""
+    return Arm.from_urdf(DATA / "gen3_7dof.urdf", ee_frame="end_effector_link", name="kinova_gen3_7dof_urdf")
+
+
+def oberon7_urdf() -> Arm:
+    """The Oberon7 underwater arm (6 joints, parallel gripper) of uuv_simulator's
+    uuv_manipulators (Apache-2.0), the arm of its RexROV. The four gripper joints are locked
+    (closed, 0); ``ee`` is the gripper base ``oberon7_end_effector``; the wrist roll is
+    continuous. The Reach Bravo 7 / Alpha 5 URDFs are not shipped: Reach Robotics' licence
+    forbids redistributing them (robots/data/PROVENANCE.md); load your own copy with
+    ``Arm.from_urdf(path, ee_frame=..., lock=[...])``.
+    """
+    gripper = ["oberon7_finger_left_joint", "oberon7_finger_tip_left_joint"]
+    gripper += ["oberon7_finger_right_joint", "oberon7_finger_tip_right_joint"]
+    return Arm.from_urdf(DATA / "oberon7.urdf", ee_frame="oberon7_end_effector", lock=gripper, name="oberon7")
+
+
+#: The arms shipped as URDF files, by short name (``compare-solvers --robot NAME``, examples).
+SHIPPED_URDF_ARMS: dict[str, Callable[[], Arm]] = {
+    "jaco2": jaco2_j2s7s300_urdf,
+    "gen3": kinova_gen3_7dof_urdf,
+    "oberon7": oberon7_urdf,
+}
+
+
+def shipped_arm(name: str) -> Arm:
+    """A shipped URDF arm by short name (see :data:`SHIPPED_URDF_ARMS`)."""
+    try:
+        return SHIPPED_URDF_ARMS[name]()
+    except KeyError:
+        raise TaskqpError(f"unknown arm {name!r}; shipped arms: {sorted(SHIPPED_URDF_ARMS)}") from None
+
+
+def from_robot_descriptions(description: str, **kwargs) -> Arm:
+    """An arm from the optional ``robot_descriptions`` package (``pip install 'taskqp[descriptions]'``).
+
+    ``description`` is a module name of robot_descriptions (e.g. "gen3_description"); keyword
+    arguments go to :meth:`Arm.from_urdf` (``ee_frame``, ``lock``). robot_descriptions clones the
+    model's repository on first use into ``$ROBOT_DESCRIPTIONS_CACHE`` (default
+    ``~/.cache/robot_descriptions``): offline, fill that cache once on a connected machine and
+    copy it over (docs/robots.md).
+    """
+    try:
+        module = importlib.import_module(f"robot_descriptions.{description}")
+    except ImportError as err:
+        raise TaskqpError(
+            f"robot_descriptions.{description} is not available ({err}); pip install 'taskqp[descriptions]' "
+            "and check the name against robot_descriptions' list"
+        ) from err
+    path = getattr(module, "URDF_PATH", None)
+    if path is None:
+        raise TaskqpError(f"robot_descriptions.{description} has no URDF_PATH (an MJCF-only model?)")
+    return Arm.from_urdf(path, **kwargs)

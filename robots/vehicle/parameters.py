@@ -15,6 +15,7 @@ import numpy as np
 from robots.errors import TaskqpError
 from robots.rotations import skew
 from robots.validation import as_matrix, as_scalar, as_vector
+from robots.vehicle.hull import BLUEROV2_HEAVY_HULL, GIRONA500_HULL, REXROV_HULL, Hull
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,6 +40,8 @@ class VehicleParameters:
     quadratic_damping: np.ndarray
     rho: float = 1000.0
     gravity: float = 9.81
+    #: The body's shape for drawing (robots.vehicle.hull), geometry only.
+    hull: Hull | None = None
     #: M_RB + M_A and its inverse, computed at construction.
     mass_matrix: np.ndarray = field(init=False, repr=False)
     mass_matrix_inverse: np.ndarray = field(init=False, repr=False)
@@ -123,6 +126,7 @@ def bluerov2_heavy() -> VehicleParameters:
         quadratic_damping=np.array([141.0, 217.0, 190.0, 1.19, 0.47, 1.5]),
         rho=1000.0,
         gravity=9.82,
+        hull=BLUEROV2_HEAVY_HULL,
     )
 
 
@@ -164,6 +168,7 @@ def rexrov() -> VehicleParameters:
         quadratic_damping=np.array([748.22, 992.53, 1821.01, 672.0, 774.44, 523.27]),
         rho=rho,
         gravity=9.81,
+        hull=REXROV_HULL,
     )
 
 
@@ -185,6 +190,7 @@ def girona500() -> VehicleParameters:
         quadratic_damping=np.array([148.0, 148.0, 148.0, 180.0, 180.0, 180.0]),
         rho=1000.0,
         gravity=9.81,
+        hull=GIRONA500_HULL,
     )
 
 

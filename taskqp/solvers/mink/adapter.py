@@ -31,7 +31,7 @@ from taskqp.errors import SolverError, TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
 from taskqp.simulation import DEFAULT_DT
 from taskqp.solvers.hqp.problem import evaluate
-from taskqp.solvers.mink.mujoco_model import CollisionSphere, qpos_of, robot_mjcf, zeta_from_qvel
+from taskqp.solvers.mink.mujoco_model import CollisionSphere, qpos_of, robot_model, zeta_from_qvel
 from taskqp.solvers.report import SolverReport
 from tasks import (
     EndEffectorPose,
@@ -65,7 +65,6 @@ class MinkIK:
     ) -> None:
         try:
             import mink
-            import mujoco
         except ImportError as err:
             raise TaskqpError("MinkIK needs mink and mujoco: pip install mink") from err
         self._mink = mink
@@ -81,9 +80,12 @@ class MinkIK:
         environment: list[str] = []
         for task in (t for level in hierarchy.enabled_levels() for t in level):
             self._map(task, ranges, spheres, pairs, environment)
-        xml = robot_mjcf(self.robot, joint_ranges=ranges, spheres=spheres)
-        xml = xml.replace("<worldbody>", "<worldbody>\n" + self._environment_body(environment), 1)
-        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.model = robot_model(
+            self.robot,
+            joint_ranges=ranges,
+            spheres=spheres,
+            environment_mjcf=self._environment_body(environment),
+        )
         self.configuration = mink.Configuration(self.model)
         names = [f"joint{j + 1}" for j in range(self.robot.n_joints)]
         finite = {n: v for n, v in zip(names, self.robot.arm.velocity_limits) if np.isfinite(v)}

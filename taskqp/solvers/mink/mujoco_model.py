@@ -1,11 +1,14 @@
-"""The robot as a MuJoCo model (MJCF), generated from the arm's DH table, for the outside check
-against mink (DESIGN.md, "Real components").
+"""The robot as a MuJoCo model, built in code with ``mujoco.MjSpec`` from the arm's Pinocchio
+model (a DH table, a URDF or any model), for the outside check against mink and for rendering
+(DESIGN.md, "Real components").
 
-Bodies: ``joint{i}`` is the body joint i moves (its frame is taskqp's ``joint{i}`` frame: DH
-frame i-1 rotated by q_i about its z axis); the next body sits at DH row i, so the chain is
-exactly :meth:`robots.Arm.from_dh`'s. The site ``ee`` is the end-effector frame. A floating
-robot adds the body ``vehicle`` with a free joint, and the arm base at its mount. Angles are
-written in radians (``<compiler angle="radian"/>``: MJCF's default is degrees).
+Bodies: ``joint{i}`` is the body joint i moves, placed as Pinocchio's joint i (its frame is
+taskqp's ``joint{i}`` frame), with the same hinge or slide axis, so the chain is exactly the
+arm's. The site ``ee`` is the end-effector frame. A floating robot adds the body ``vehicle``
+with a free joint (its hull a box when the vehicle has one), and the arm base at its mount.
+Geometry: the arm's URDF visual shapes (cylinders, boxes, spheres, capsules) as visual-only
+geoms (contype 0); a DH arm gets a capsule per link. Collision spheres for mink's distance
+limits are the only colliding geoms.
 
 Velocities: MuJoCo's free joint takes [linear velocity in the world frame, angular velocity
 in the body frame]; taskqp's zeta = [nu1, nu2, qdot] has both in the body frame (Eq. 2.15),
@@ -16,19 +19,21 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from xml.sax.saxutils import quoteattr
 
 import numpy as np
 import pinocchio as pin
 
 from robots import UVMS
-from robots.arm import dh_transform
 from robots.rotations import rotation_to_quaternion
 from taskqp.errors import TaskqpError
 
 #: Inertia given to every body (MuJoCo wants mass on moving bodies; kinematics ignore it).
 BODY_MASS = 1.0
 BODY_INERTIA = 0.01
+#: Radius [m] of the capsules drawn along a DH arm's links.
+LINK_RADIUS = 0.035
+_GREY = (0.55, 0.57, 0.6, 1.0)
+_HULL = (0.95, 0.75, 0.2, 1.0)
 
 
 @dataclass(frozen=True)
@@ -42,34 +47,89 @@ class CollisionSphere:
     frame: str | None = None
 
 
-def _pose_attributes(placement: pin.SE3) -> str:
-    w, x, y, z = rotation_to_quaternion(placement.rotation)
-    px, py, pz = placement.translation
-    return f'pos="{px:.17g} {py:.17g} {pz:.17g}" quat="{w:.17g} {x:.17g} {y:.17g} {z:.17g}"'
+def _set_pose(element, placement: pin.SE3) -> None:
+    element.pos = np.asarray(placement.translation, dtype=float)
+    element.quat = rotation_to_quaternion(placement.rotation)
 
 
-def _inertial() -> str:
-    return f'<inertial pos="0 0 0" mass="{BODY_MASS}" diaginertia="{BODY_INERTIA} {BODY_INERTIA} {BODY_INERTIA}"/>'
+def _mujoco():
+    try:
+        import mujoco
+    except ImportError as err:  # pragma: no cover - mujoco comes with mink
+        raise TaskqpError("the MuJoCo model needs mujoco: pip install mujoco") from err
+    return mujoco
 
 
-def _sphere(sphere: CollisionSphere) -> str:
-    px, py, pz = sphere.point
-    return (
-        f'<geom name={quoteattr(sphere.name)} type="sphere" size="{sphere.radius:.17g}" '
-        f'pos="{px:.17g} {py:.17g} {pz:.17g}" contype="1" conaffinity="1"/>'
+def _joint_axis(model: pin.Model, joint_id: int) -> tuple[str, np.ndarray]:
+    """("hinge" | "slide", axis in the joint frame) of a 1-DOF Pinocchio joint."""
+    joint = model.joints[joint_id]
+    data = joint.createData()
+    joint.calc(data, pin.neutral(model))
+    motion = np.asarray(data.S, dtype=float).reshape(6, -1)[:, 0]  # [v; w] of a unit joint rate
+    if np.linalg.norm(motion[3:]) > 1e-12:
+        return "hinge", motion[3:] / np.linalg.norm(motion[3:])
+    return "slide", motion[:3] / np.linalg.norm(motion[:3])
+
+
+def _add_inertial(body) -> None:
+    body.mass = BODY_MASS
+    body.inertia = [BODY_INERTIA] * 3
+    body.explicitinertial = True
+
+
+def _add_shape(mujoco, body, geometry, placement: pin.SE3, name: str, rgba) -> None:
+    """One pin/coal shape as a visual-only geom of ``body`` (unsupported shapes skipped)."""
+    kind = type(geometry).__name__
+    types = mujoco.mjtGeom
+    if kind == "Cylinder":
+        shape, size = types.mjGEOM_CYLINDER, [geometry.radius, geometry.halfLength, 0.0]
+    elif kind == "Capsule":
+        shape, size = types.mjGEOM_CAPSULE, [geometry.radius, geometry.halfLength, 0.0]
+    elif kind == "Sphere":
+        shape, size = types.mjGEOM_SPHERE, [geometry.radius, 0.0, 0.0]
+    elif kind == "Box":
+        shape, size = types.mjGEOM_BOX, list(np.asarray(geometry.halfSide, dtype=float))
+    else:
+        return
+    geom = body.add_geom(name=name, type=shape, size=size, rgba=list(rgba), contype=0, conaffinity=0)
+    _set_pose(geom, placement)
+
+
+def _add_sphere(mujoco, body, sphere: CollisionSphere, point) -> None:
+    body.add_geom(
+        name=sphere.name,
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[sphere.radius, 0.0, 0.0],
+        pos=np.asarray(point, dtype=float),
+        contype=1,
+        conaffinity=1,
+        rgba=[0.9, 0.2, 0.2, 0.4],
     )
 
 
-def robot_mjcf(robot: UVMS, *, joint_ranges=None, spheres: Sequence[CollisionSphere] = ()) -> str:
-    """MJCF text of ``robot`` (a DH arm, fixed-base or on its vehicle).
+def robot_spec(
+    robot: UVMS,
+    *,
+    joint_ranges=None,
+    spheres: Sequence[CollisionSphere] = (),
+    environment_mjcf: str = "",
+    geometry: bool = True,
+):
+    """``mujoco.MjSpec`` of ``robot`` (any arm, fixed-base or on its vehicle).
 
-    ``joint_ranges``: one (lower, upper) pair [rad] or None (unlimited) per joint (default: the
-    arm's limits). ``spheres``: collision spheres on robot frames ("vehicle", "base",
-    "joint{i}", "link{i}", "ee") or in the world.
+    Args:
+        robot: the UVMS.
+        joint_ranges: one (lower, upper) pair [rad or m] or None (unlimited) per joint (default:
+            the arm's limits).
+        spheres: collision spheres on robot frames (any frame of ``robot``) or in the world.
+        environment_mjcf: MJCF body elements (text) added to the world body, e.g. obstacles.
+        geometry: add the arm's (and hull's) visual geoms.
+
+    Returns:
+        The spec; ``.compile()`` gives the MjModel.
     """
+    mujoco = _mujoco()
     arm = robot.arm
-    if arm.dh_rows is None:
-        raise TaskqpError(f"robot_mjcf needs an arm built from a DH table; {arm.name!r} came from a URDF")
     n = arm.n_joints
     if joint_ranges is None:
         joint_ranges = [
@@ -78,66 +138,111 @@ def robot_mjcf(robot: UVMS, *, joint_ranges=None, spheres: Sequence[CollisionSph
         ]
     if len(joint_ranges) != n:
         raise TaskqpError(f"joint_ranges must give {n} (lower, upper) pairs or None, got {len(joint_ranges)}")
-    on_frame: dict[str | None, list[CollisionSphere]] = {}
-    for sphere in spheres:
-        on_frame.setdefault(sphere.frame, []).append(sphere)
-    robot_frames = (
-        {"vehicle", "base", "ee"}
-        | {f"joint{i}" for i in range(1, n + 1)}
-        | {f"link{i}" for i in range(1, n + 1)}
-    )
-    unknown = set(on_frame) - robot_frames - {None}
+    frames = set(robot.frame_names)
+    unknown = {s.frame for s in spheres if s.frame is not None} - frames
     if unknown:
         raise TaskqpError(
-            f"collision spheres on unknown frames {sorted(unknown)}; valid frames: "
-            f"{sorted(robot_frames)} or None (world)"
+            f"collision spheres on unknown frames {sorted(unknown)}; valid frames: {sorted(frames)} or None (world)"
+        )
+    spec = mujoco.MjSpec()
+    spec.modelname = arm.name
+    spec.compiler.degree = False
+    world = spec.worldbody
+    for sphere in spheres:
+        if sphere.frame is None:
+            _add_sphere(mujoco, world, sphere, sphere.point)
+    parent = world
+    if robot.floating:
+        vehicle = world.add_body(name="vehicle")
+        vehicle.add_freejoint(name="vehicle")
+        _add_inertial(vehicle)
+        hull = getattr(robot.vehicle, "hull", None)
+        if geometry and hull is not None:
+            vehicle.add_geom(
+                name="hull",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=list(0.5 * np.asarray(hull.size, dtype=float)),
+                pos=np.asarray(hull.centre, dtype=float),
+                rgba=list(_HULL),
+                contype=0,
+                conaffinity=0,
+            )
+        parent = vehicle
+    base = parent.add_body(name="base")
+    _set_pose(base, robot.mount)
+    _add_inertial(base)
+    bodies = {0: base}
+    model = arm.model
+    for joint_id in range(1, model.njoints):
+        body = bodies[model.parents[joint_id]].add_body(name=f"joint{joint_id}")
+        _set_pose(body, model.jointPlacements[joint_id])
+        _add_inertial(body)
+        kind, axis = _joint_axis(model, joint_id)
+        limits = joint_ranges[joint_id - 1]
+        joint = body.add_joint(
+            name=f"joint{joint_id}",
+            type=mujoco.mjtJoint.mjJNT_HINGE if kind == "hinge" else mujoco.mjtJoint.mjJNT_SLIDE,
+            axis=axis,
+        )
+        if limits is not None:
+            joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+            joint.range = [float(limits[0]), float(limits[1])]
+        bodies[joint_id] = body
+    if geometry:
+        _add_arm_geometry(mujoco, robot, bodies)
+    ee = model.frames[model.getFrameId("ee")]
+    site = bodies[ee.parentJoint].add_site(name="ee")
+    _set_pose(site, ee.placement)
+    for sphere in spheres:
+        if sphere.frame is None:
+            continue
+        if sphere.frame == "vehicle":
+            _add_sphere(mujoco, parent, sphere, sphere.point)
+        elif sphere.frame == "base":
+            _add_sphere(mujoco, base, sphere, sphere.point)
+        else:
+            frame = model.frames[model.getFrameId(sphere.frame)]
+            point = frame.placement.act(np.asarray(sphere.point, dtype=float))
+            _add_sphere(mujoco, bodies[frame.parentJoint], sphere, point)
+    if environment_mjcf:
+        scene = mujoco.MjSpec.from_string(f"<mujoco><worldbody>{environment_mjcf}</worldbody></mujoco>")
+        for child in list(scene.worldbody.bodies):
+            world.add_frame().attach_body(child, "", "")
+    return spec
+
+
+def _add_arm_geometry(mujoco, robot: UVMS, bodies: dict) -> None:
+    arm = robot.arm
+    if arm.visual_model is not None:
+        for i, obj in enumerate(arm.visual_model.geometryObjects):
+            _add_shape(mujoco, bodies[obj.parentJoint], obj.geometry, obj.placement, f"visual{i}", _GREY)
+        return
+    if arm.dh_rows is None:
+        return
+    for joint_id in range(1, arm.model.njoints):  # a capsule from joint i to the next joint
+        child = joint_id + 1 if joint_id < arm.model.njoints - 1 else None
+        end = (
+            arm.model.jointPlacements[child].translation
+            if child is not None
+            else arm.model.frames[arm.model.getFrameId("ee")].placement.translation
+        )
+        length = float(np.linalg.norm(end))
+        if length < 1e-9:
+            continue
+        bodies[joint_id].add_geom(
+            name=f"link{joint_id}",
+            type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+            fromto=[0.0, 0.0, 0.0, *np.asarray(end, dtype=float)],
+            size=[LINK_RADIUS, 0.0, 0.0],
+            rgba=list(_GREY),
+            contype=0,
+            conaffinity=0,
         )
 
-    ee = robot.arm.model.frames[robot.arm.model.getFrameId("ee")].placement  # in joint n's frame
-    lines = [
-        f"<mujoco model={quoteattr(arm.name)}>",
-        '<compiler angle="radian" autolimits="true"/>',
-        "<worldbody>",
-    ]
-    lines += [_sphere(s) for s in on_frame.get(None, [])]
-    closing = []
-    if robot.floating:
-        lines += [
-            '<body name="vehicle">',
-            '<freejoint name="vehicle"/>',
-            _inertial(),
-            *(_sphere(s) for s in on_frame.get("vehicle", [])),
-        ]
-        closing.append("</body>")
-    lines += [
-        f'<body name="base" {_pose_attributes(robot.mount)}>',
-        _inertial(),
-        *(_sphere(s) for s in on_frame.get("base", [])),
-    ]
-    closing.append("</body>")
-    placement = pin.SE3.Identity()
-    for i in range(n):
-        name = f"joint{i + 1}"
-        limits = joint_ranges[i]
-        extent = "" if limits is None else f' range="{float(limits[0]):.17g} {float(limits[1]):.17g}"'
-        lines += [
-            f'<body name="{name}" {_pose_attributes(placement)}>',
-            _inertial(),
-            f'<joint name="{name}" type="hinge" axis="0 0 1"{extent}/>',
-        ]
-        lines += [_sphere(s) for s in on_frame.get(name, [])]
-        row = dh_transform(*arm.dh_rows[i])
-        for s in on_frame.get(f"link{i + 1}", []):  # a point of DH frame i+1, in joint i+1's body
-            lines.append(_sphere(CollisionSphere(s.name, s.radius, row.act(np.asarray(s.point, float)))))
-        placement = row
-        closing.append("</body>")
-    lines.append(f'<site name="ee" {_pose_attributes(ee)}/>')
-    lines += [
-        _sphere(CollisionSphere(s.name, s.radius, ee.act(np.asarray(s.point, float))))
-        for s in on_frame.get("ee", [])
-    ]
-    lines += list(reversed(closing)) + ["</worldbody>", "</mujoco>"]
-    return "\n".join(lines)
+
+def robot_model(robot: UVMS, **kwargs):
+    """The compiled ``mujoco.MjModel`` of :func:`robot_spec` (same arguments)."""
+    return robot_spec(robot, **kwargs).compile()
 
 
 def qpos_of(robot: UVMS, state) -> np.ndarray:
@@ -163,4 +268,11 @@ def qvel_from_zeta(robot: UVMS, state, zeta: np.ndarray) -> np.ndarray:
     return qvel
 
 
-__all__ = ["CollisionSphere", "qpos_of", "qvel_from_zeta", "robot_mjcf", "zeta_from_qvel"]
+__all__ = [
+    "CollisionSphere",
+    "qpos_of",
+    "qvel_from_zeta",
+    "robot_model",
+    "robot_spec",
+    "zeta_from_qvel",
+]

@@ -2,14 +2,13 @@
 step in taskqp's HQP and in mink.solve_ik, the arm going to MuJoCo as an MJCF from its DH table."""
 
 import mink
-import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
 
 import tasks
 from taskqp import HQP, Hierarchy
-from taskqp.solvers.mink.mujoco_model import qpos_of, robot_mjcf
+from taskqp.solvers.mink.mujoco_model import qpos_of, robot_model
 from tasks import EqualityTask
 
 #: The issue's bar for the two steps.
@@ -47,11 +46,11 @@ class _MinkFramePose(EqualityTask):
 
 @pytest.fixture(scope="module")
 def mujoco_jaco2(jaco2):
-    return mujoco.MjModel.from_xml_string(robot_mjcf(jaco2))
+    return robot_model(jaco2)
 
 
 def test_mjcf_from_the_dh_table_has_the_same_kinematics(jaco2, mujoco_jaco2):
-    """The generated MJCF's end-effector site and Jacobian equal Pinocchio's at random states."""
+    """The MjSpec-built model's end-effector site and Jacobian equal Pinocchio's at random states."""
     configuration = mink.Configuration(mujoco_jaco2)
     rng = np.random.default_rng(0)
     for _ in range(10):
@@ -76,7 +75,7 @@ def test_hqp_step_equals_mink_step(jaco2, mujoco_jaco2, seed):
     ranges = [
         None if not np.isfinite(lo) else (q[j] - 0.004, q[j] + 0.004) for j, lo in enumerate(jaco2.arm.lower)
     ]
-    model = mujoco.MjModel.from_xml_string(robot_mjcf(jaco2, joint_ranges=ranges))
+    model = robot_model(jaco2, joint_ranges=ranges)
     p, R = jaco2.frame_pose(state)
     target = pin.SE3(R @ pin.exp3(rng.normal(size=3) * 0.3), p + rng.normal(size=3) * 0.1)
 
