@@ -6,8 +6,8 @@ Bodies: ``joint{i}`` is the body joint i moves, placed as Pinocchio's joint i (i
 taskqp's ``joint{i}`` frame), with the same hinge or slide axis, so the chain is exactly the
 arm's. The site ``ee`` is the end-effector frame. A floating robot adds the body ``vehicle``
 with a free joint (its hull a box when the vehicle has one), and the arm base at its mount.
-Geometry: the arm's URDF visual shapes (cylinders, boxes, spheres, capsules) as visual-only
-geoms (contype 0); a DH arm gets a capsule per link. Collision spheres for mink's distance
+Geometry: :func:`robots.geometry.robot_shapes` (the URDF's visual shapes, a capsule per DH
+link, the hull box) as visual-only geoms (contype 0). Collision spheres for mink's distance
 limits are the only colliding geoms.
 
 Velocities: MuJoCo's free joint takes [linear velocity in the world frame, angular velocity
@@ -24,16 +24,13 @@ import numpy as np
 import pinocchio as pin
 
 from robots import UVMS
+from robots.geometry import Shape, robot_shapes
 from robots.rotations import rotation_to_quaternion
 from taskqp.errors import TaskqpError
 
 #: Inertia given to every body (MuJoCo wants mass on moving bodies; kinematics ignore it).
 BODY_MASS = 1.0
 BODY_INERTIA = 0.01
-#: Radius [m] of the capsules drawn along a DH arm's links.
-LINK_RADIUS = 0.035
-_GREY = (0.55, 0.57, 0.6, 1.0)
-_HULL = (0.95, 0.75, 0.2, 1.0)
 
 
 @dataclass(frozen=True)
@@ -77,22 +74,20 @@ def _add_inertial(body) -> None:
     body.explicitinertial = True
 
 
-def _add_shape(mujoco, body, geometry, placement: pin.SE3, name: str, rgba) -> None:
-    """One pin/coal shape as a visual-only geom of ``body`` (unsupported shapes skipped)."""
-    kind = type(geometry).__name__
+def _add_shape(mujoco, body, shape: Shape) -> None:
+    """One :class:`robots.geometry.Shape` as a visual-only geom of ``body``."""
     types = mujoco.mjtGeom
-    if kind == "Cylinder":
-        shape, size = types.mjGEOM_CYLINDER, [geometry.radius, geometry.halfLength, 0.0]
-    elif kind == "Capsule":
-        shape, size = types.mjGEOM_CAPSULE, [geometry.radius, geometry.halfLength, 0.0]
-    elif kind == "Sphere":
-        shape, size = types.mjGEOM_SPHERE, [geometry.radius, 0.0, 0.0]
-    elif kind == "Box":
-        shape, size = types.mjGEOM_BOX, list(np.asarray(geometry.halfSide, dtype=float))
+    if shape.kind == "box":
+        kind, size = types.mjGEOM_BOX, [0.5 * v for v in shape.size]
+    elif shape.kind in ("cylinder", "capsule"):
+        kind = types.mjGEOM_CYLINDER if shape.kind == "cylinder" else types.mjGEOM_CAPSULE
+        size = [shape.size[0], 0.5 * shape.size[1], 0.0]
     else:
-        return
-    geom = body.add_geom(name=name, type=shape, size=size, rgba=list(rgba), contype=0, conaffinity=0)
-    _set_pose(geom, placement)
+        kind, size = types.mjGEOM_SPHERE, [shape.size[0], 0.0, 0.0]
+    geom = body.add_geom(
+        name=shape.name, type=kind, size=size, rgba=list(shape.rgba), contype=0, conaffinity=0
+    )
+    _set_pose(geom, shape.placement)
 
 
 def _add_sphere(mujoco, body, sphere: CollisionSphere, point) -> None:
@@ -156,17 +151,6 @@ def robot_spec(
         vehicle = world.add_body(name="vehicle")
         vehicle.add_freejoint(name="vehicle")
         _add_inertial(vehicle)
-        hull = getattr(robot.vehicle, "hull", None)
-        if geometry and hull is not None:
-            vehicle.add_geom(
-                name="hull",
-                type=mujoco.mjtGeom.mjGEOM_BOX,
-                size=list(0.5 * np.asarray(hull.size, dtype=float)),
-                pos=np.asarray(hull.centre, dtype=float),
-                rgba=list(_HULL),
-                contype=0,
-                conaffinity=0,
-            )
         parent = vehicle
     base = parent.add_body(name="base")
     _set_pose(base, robot.mount)
@@ -189,7 +173,8 @@ def robot_spec(
             joint.range = [float(limits[0]), float(limits[1])]
         bodies[joint_id] = body
     if geometry:
-        _add_arm_geometry(mujoco, robot, bodies)
+        for shape in robot_shapes(robot):
+            _add_shape(mujoco, parent if shape.arm_joint is None else bodies[shape.arm_joint], shape)
     ee = model.frames[model.getFrameId("ee")]
     site = bodies[ee.parentJoint].add_site(name="ee")
     _set_pose(site, ee.placement)
@@ -206,38 +191,21 @@ def robot_spec(
             _add_sphere(mujoco, bodies[frame.parentJoint], sphere, point)
     if environment_mjcf:
         scene = mujoco.MjSpec.from_string(f"<mujoco><worldbody>{environment_mjcf}</worldbody></mujoco>")
-        for child in list(scene.worldbody.bodies):
-            world.add_frame().attach_body(child, "", "")
+        for child in scene.worldbody.bodies:  # copied, so names stay as written
+            body = world.add_body(name=child.name, mocap=child.mocap, pos=child.pos, quat=child.quat)
+            for geom in child.geoms:
+                body.add_geom(
+                    name=geom.name,
+                    type=geom.type,
+                    size=geom.size,
+                    pos=geom.pos,
+                    quat=geom.quat,
+                    fromto=geom.fromto,
+                    rgba=geom.rgba,
+                    contype=geom.contype,
+                    conaffinity=geom.conaffinity,
+                )
     return spec
-
-
-def _add_arm_geometry(mujoco, robot: UVMS, bodies: dict) -> None:
-    arm = robot.arm
-    if arm.visual_model is not None:
-        for i, obj in enumerate(arm.visual_model.geometryObjects):
-            _add_shape(mujoco, bodies[obj.parentJoint], obj.geometry, obj.placement, f"visual{i}", _GREY)
-        return
-    if arm.dh_rows is None:
-        return
-    for joint_id in range(1, arm.model.njoints):  # a capsule from joint i to the next joint
-        child = joint_id + 1 if joint_id < arm.model.njoints - 1 else None
-        end = (
-            arm.model.jointPlacements[child].translation
-            if child is not None
-            else arm.model.frames[arm.model.getFrameId("ee")].placement.translation
-        )
-        length = float(np.linalg.norm(end))
-        if length < 1e-9:
-            continue
-        bodies[joint_id].add_geom(
-            name=f"link{joint_id}",
-            type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-            fromto=[0.0, 0.0, 0.0, *np.asarray(end, dtype=float)],
-            size=[LINK_RADIUS, 0.0, 0.0],
-            rgba=list(_GREY),
-            contype=0,
-            conaffinity=0,
-        )
 
 
 def robot_model(robot: UVMS, **kwargs):
