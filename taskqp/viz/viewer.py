@@ -104,7 +104,7 @@ class Viewer:
         if self.scene.path is not None and len(self.scene.path) > 1:
             points = np.asarray(self.scene.path, dtype=np.float32)
             self.server.scene.add_line_segments(
-                "/path", np.stack((points[:-1], points[1:]), axis=1), colors=_rgb255(PATH_RGB), line_width=3.0
+                "/path", np.stack((points[:-1], points[1:]), axis=1), colors=_rgb255(PATH_RGB), thickness=0.006
             )
         for watched in self.scene.watched:
             self.set_marker(watched.task, 0)
@@ -113,6 +113,13 @@ class Viewer:
     @property
     def url(self) -> str:
         return f"http://{self.host}:{self.port}"
+
+    def look_at(self, point, distance: float = 2.5) -> None:
+        """Aim the browser's starting camera at ``point`` [m] (inertial frame), from above and aside."""
+        point = np.asarray(point, dtype=float)
+        self.server.initial_camera.look_at = tuple(point)
+        self.server.initial_camera.position = tuple(point + distance * np.array([-0.6, 0.6, -0.5]))  # NED: -z is up
+        self.server.initial_camera.up = (0.0, 0.0, -1.0)
 
     def _node_name(self, arm_joint: int | None) -> str:
         return "/robot/vehicle" if arm_joint is None else f"/robot/joint{arm_joint}"
@@ -169,7 +176,9 @@ def show(
     """Serve a view of ``robot`` at ``state`` (default: its neutral state) and return the viewer
     (the server runs in the background; ``viewer.wait()`` blocks)."""
     viewer = Viewer(robot, host=host, port=port, scene=scene)
-    viewer.set_state(state if state is not None else robot.neutral_state())
+    state = state if state is not None else robot.neutral_state()
+    viewer.set_state(state)
+    viewer.look_at(robot.frame_pose(state, "base")[0])
     return viewer
 
 
@@ -194,6 +203,8 @@ class Replay(Viewer):
         self._player = threading.Thread(target=self._run, daemon=True)
         self._player.start()
         self.show_step(0)
+        start = self.state_at(0)
+        self.look_at(0.5 * (robot.frame_pose(start, "base")[0] + robot.frame_pose(start)[0]))
 
     def _legend(self, k: int) -> str:
         rows = []

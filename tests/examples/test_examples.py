@@ -3,6 +3,8 @@
 import importlib.util
 from pathlib import Path
 
+import pytest
+
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
@@ -19,3 +21,13 @@ def test_uvms_hierarchy_example_keeps_clearance(tmp_path):
     assert result["final_position_error_m"] < 1e-3
     assert result["min_clearance_ee_m"] >= 0.1 - 0.02 and result["min_altitude_m"] >= 1.0
     assert (tmp_path / "f.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("name", ["jaco2_on_bluerov2", "gen3_on_bluerov2", "oberon7_on_bluerov2"])
+def test_shipped_arm_on_bluerov2_reaches_its_target_within_limits(name, tmp_path):
+    """Each shipped URDF arm on a BlueROV2 Heavy (headless): the end-effector reaches the end of
+    its 4 s line, no joint passes its safety threshold, the guard keeps (nearly) its 10 cm."""
+    result = _load(name).main(["--duration", "4.5"])
+    assert result["final_position_error_m"] < 2e-3
+    assert result["joint_limit_depth_past_safety"] <= 1e-9
+    assert result["min_clearance_m"] >= 0.1 - 0.005
