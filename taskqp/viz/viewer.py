@@ -21,8 +21,6 @@ from taskqp.viz.status import COLOURS, LABELS, log_statuses
 
 OBSTACLE_RGB = (0.35, 0.55, 0.95)
 PATH_RGB = (0.1, 0.6, 0.9)
-#: Radius [m] of the sphere marking a watched robot point, coloured by its task's status.
-MARKER_RADIUS = 0.03
 
 
 def free_port(host: str = "127.0.0.1") -> int:
@@ -78,55 +76,90 @@ class Viewer:
         self._offset = robot.model.njoints - robot.arm.model.njoints  # arm joint j is robot joint j + offset
         self._base = robot.model.getFrameId("base")
         self._nodes: dict[str, object] = {}
-        self._marker_status: dict[str, int] = {}
-        self._markers: dict[str, tuple[int, object]] = {}
+        self._shapes: dict[int | None, list[Shape]] = {}
         for shape in robot_shapes(robot):
             node = self._node_name(shape.arm_joint)
             if node not in self._nodes:
                 self._nodes[node] = self.server.scene.add_frame(node, show_axes=False)
-            vertices, faces = _mesh(shape)
-            self.server.scene.add_mesh_simple(
-                f"{node}/{shape.name}",
-                vertices,
-                faces,
-                color=_rgb255(shape.rgba),
-                wxyz=rotation_to_quaternion(shape.placement.rotation),
-                position=shape.placement.translation,
-            )
+            self._shapes.setdefault(shape.arm_joint, []).append(shape)
+            self._draw_shape(shape, None)
+        self._tint: dict[object, int] = {}  # arm joint or obstacle name -> status drawn
+        self._watched_joint = {w.task: self._arm_joint_of(w.frame) for w in self.scene.watched}
         for obstacle in self.scene.obstacles:
-            self.server.scene.add_icosphere(
-                f"/obstacles/{obstacle.name}",
-                radius=max(obstacle.radius, 0.01),
-                color=_rgb255(OBSTACLE_RGB),
-                position=obstacle.centre,
-                opacity=0.6,
-            )
+            self._draw_obstacle(obstacle, 0)
         if self.scene.path is not None and len(self.scene.path) > 1:
             points = np.asarray(self.scene.path, dtype=np.float32)
             self.server.scene.add_line_segments(
-                "/path", np.stack((points[:-1], points[1:]), axis=1), colors=_rgb255(PATH_RGB), thickness=0.006
+                "/path",
+                np.stack((points[:-1], points[1:]), axis=1),
+                colors=_rgb255(PATH_RGB),
+                thickness=0.006,
             )
-        for watched in self.scene.watched:
-            self.set_marker(watched.task, 0)
         self.server.scene.add_frame("/world", axes_length=0.3, axes_radius=0.01)
 
     @property
     def url(self) -> str:
         return f"http://{self.host}:{self.port}"
 
-    def look_at(self, point, distance: float = 2.5) -> None:
-        """Aim the browser's starting camera at ``point`` [m] (inertial frame), from above and aside."""
+    def look_at(self, point, distance: float = 2.5, direction=(-0.35, 0.9, -0.35)) -> None:
+        """Aim the browser's starting camera at ``point`` [m] (inertial frame) from ``distance`` [m]
+        along ``direction`` (default: from starboard, a little above; NED, so -z is up)."""
         point = np.asarray(point, dtype=float)
+        direction = np.asarray(direction, dtype=float)
         self.server.initial_camera.look_at = tuple(point)
-        self.server.initial_camera.position = tuple(point + distance * np.array([-0.6, 0.6, -0.5]))  # NED: -z is up
+        self.server.initial_camera.position = tuple(point + distance * direction / np.linalg.norm(direction))
         self.server.initial_camera.up = (0.0, 0.0, -1.0)
 
     def _node_name(self, arm_joint: int | None) -> str:
         return "/robot/vehicle" if arm_joint is None else f"/robot/joint{arm_joint}"
 
-    def set_marker(self, task: str, status: int) -> None:
-        """Colour the watched point of ``task`` by its threshold status (from the next set_state)."""
-        self._marker_status[task] = status
+    def _arm_joint_of(self, frame: str) -> int | None:
+        """The arm joint carrying ``frame`` (None: the vehicle)."""
+        joint = self.robot.model.frames[self.robot.frame_id(frame)].parentJoint - self._offset
+        return None if joint < 0 else int(joint)
+
+    def _draw_shape(self, shape: Shape, rgb) -> None:
+        vertices, faces = _mesh(shape)
+        self.server.scene.add_mesh_simple(
+            f"{self._node_name(shape.arm_joint)}/{shape.name}",
+            vertices,
+            faces,
+            color=_rgb255(shape.rgba if rgb is None else rgb),
+            wxyz=rotation_to_quaternion(shape.placement.rotation),
+            position=shape.placement.translation,
+        )
+
+    def _draw_obstacle(self, obstacle, status: int) -> None:
+        self.server.scene.add_icosphere(
+            f"/obstacles/{obstacle.name}",
+            radius=max(obstacle.radius, 0.01),
+            color=_rgb255(OBSTACLE_RGB if status == 0 else COLOURS[status]),
+            position=obstacle.centre,
+            opacity=0.6,
+        )
+
+    def set_statuses(self, statuses: dict[str, int]) -> None:
+        """Colour what each set-based task watches by its threshold status (Fig. 4.1): the links on
+        the joint carrying its robot point, and its obstacle; inside (0) shows the plain colours.
+        viser colours are fixed, so a shape is re-drawn when its colour changes."""
+        wanted: dict[object, int] = {}
+        for task, status in statuses.items():
+            if task in self._watched_joint:
+                joint = self._watched_joint[task]
+                wanted[("joint", joint)] = max(wanted.get(("joint", joint), 0), int(status))
+        for obstacle in self.scene.obstacles:
+            if obstacle.task in statuses:
+                wanted[("obstacle", obstacle.name)] = int(statuses[obstacle.task])
+        for key, status in wanted.items():
+            if self._tint.get(key, 0) == status:
+                continue
+            self._tint[key] = status
+            kind, which = key
+            if kind == "joint":
+                for shape in self._shapes.get(which, []):
+                    self._draw_shape(shape, None if status == 0 else COLOURS[status])
+            else:
+                self._draw_obstacle(next(o for o in self.scene.obstacles if o.name == which), status)
 
     def set_state(self, state) -> None:
         """Place the robot at ``state`` (a :class:`robots.State` of this robot)."""
@@ -143,20 +176,6 @@ class Viewer:
                     placement = self._data.oMi[int(node.removeprefix("/robot/joint")) + self._offset]
                 handle.wxyz = rotation_to_quaternion(placement.rotation)
                 handle.position = placement.translation
-            for watched in self.scene.watched:
-                position = self.robot.point_position(state, watched.frame, watched.point)
-                self._move_marker(watched.task, position)
-
-    def _move_marker(self, task: str, position: np.ndarray) -> None:
-        status = self._marker_status.get(task, 0)
-        drawn = self._markers.get(task)
-        if drawn is None or drawn[0] != status:  # viser colours are fixed: re-add on a change
-            handle = self.server.scene.add_icosphere(
-                f"/markers/{task}", radius=MARKER_RADIUS, color=_rgb255(COLOURS[status]), position=position
-            )
-            self._markers[task] = (status, handle)
-        else:
-            drawn[1].position = position
 
     def wait(self) -> None:
         """Serve until interrupted (Ctrl-C)."""
@@ -184,7 +203,8 @@ def show(
 
 class Replay(Viewer):
     """A :class:`Viewer` stepping through a :class:`taskqp.SimulationLog` with a time slider,
-    a play button, and each set-based task's status (marker colours and a legend)."""
+        a play button, and each set-based task's threshold status (colours on the links and obstacles
+    it watches, and a legend)."""
 
     def __init__(
         self, log, robot, *, scene: Scene | None = None, host: str = "127.0.0.1", port: int | None = None
@@ -223,9 +243,7 @@ class Replay(Viewer):
 
     def show_step(self, k: int) -> None:
         k = int(np.clip(k, 0, len(self.log.t) - 1))
-        for watched in self.scene.watched:
-            if watched.task in self.statuses:
-                self._marker_status[watched.task] = int(self.statuses[watched.task][k])
+        self.set_statuses({name: int(status[k]) for name, status in self.statuses.items()})
         self.set_state(self.state_at(k))
         self.clock.content = f"t = {self.log.t[k]:.2f} s"
         self.legend.content = self._legend(k)
