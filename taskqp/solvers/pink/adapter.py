@@ -13,9 +13,13 @@ twist, Eq. 2.15): no conversion. The hierarchy is mapped onto pink's tasks and l
   rotation errors only, target level at the current yaw;
 - JointLimit -> the joint's limits at the safety thresholds, ``pink.limits.ConfigurationLimit``
   (gain 1, as mink and HQP); joints without a JointLimit task are unbounded;
+- ObstacleDistance and MinimumAltitude (scalar set-based tasks) -> :class:`SetBasedLimit`, a
+  pink limit written here: from the activation threshold on, the linearised next-step value
+  ``sigma + J dq`` stays on the safe side of the safety threshold (gain 1, as mink's
+  CollisionAvoidanceLimit with its detection distance at the activation threshold);
 - the arm's velocity limits -> ``pink.limits.VelocityLimit``.
 
-Other tasks (obstacles, altitude: pink has no distance limit on this model) raise TaskqpError.
+Other tasks raise TaskqpError.
 """
 
 from __future__ import annotations
@@ -31,11 +35,50 @@ from taskqp.hierarchy.levels import Hierarchy
 from taskqp.simulation import DEFAULT_DT
 from taskqp.solvers.hqp.problem import evaluate
 from taskqp.solvers.report import SolverReport
-from tasks import EndEffectorPose, EndEffectorPosition, JointLimit, VehicleAttitude
+from tasks import (
+    EndEffectorPose,
+    EndEffectorPosition,
+    JointLimit,
+    MinimumAltitude,
+    ObstacleDistance,
+    Side,
+    VehicleAttitude,
+)
 
 #: pink's Tikhonov term, as MinkIK's (its default 1e-12 lets DAQP fail near singularities).
 PINK_DAMPING = 1e-8
 _UNBOUNDED = 1e30  # above pink's 1e20 "has a limit" cut
+
+
+def _set_based_limit_class(pink):
+    """:class:`SetBasedLimit` on pink's Limit base (pink is imported lazily)."""
+
+    class SetBasedLimit(pink.limits.Limit):
+        """``G dq <= h`` keeping each crossed scalar set-based task at or beyond its safety
+        threshold after the step: lower side -J dq <= sigma - sigma_s, upper side J dq <= sigma_s - sigma."""
+
+        def __init__(self, robot, tasks) -> None:
+            self.robot = robot
+            self.tasks = list(tasks)
+
+        def compute_qp_inequalities(self, configuration, dt):
+            state = self.robot.state_from_configuration(configuration.q)
+            rows, bounds = [], []
+            for task in self.tasks:
+                value = float(task.value(state)[0])
+                side = task.thresholds.crossed(value)
+                if side is None:
+                    continue
+                jacobian = np.asarray(task.jacobian(state), dtype=float)[0]
+                safety = task.thresholds.safety(side)
+                sign = -1.0 if side == Side.LOWER else 1.0
+                rows.append(sign * jacobian)
+                bounds.append(sign * (safety - value))
+            if not rows:
+                return None
+            return np.array(rows), np.array(bounds)
+
+    return SetBasedLimit
 
 
 class PinkIK:
@@ -69,6 +112,7 @@ class PinkIK:
         nq_vehicle = self.model.nq - self.robot.n_joints
         lower[nq_vehicle:], upper[nq_vehicle:] = -_UNBOUNDED, _UNBOUNDED
         self._tasks: list[tuple[object, object]] = []
+        self._set_based: list[object] = []
         for task in (t for level in hierarchy.enabled_levels() for t in level):
             self._map(task, lower, upper, nq_vehicle)
         self.model.lowerPositionLimit, self.model.upperPositionLimit = lower, upper
@@ -79,6 +123,8 @@ class PinkIK:
             pink.limits.ConfigurationLimit(self.model, config_limit_gain=1.0),
             pink.limits.VelocityLimit(self.model, velocity),
         ]
+        if self._set_based:
+            self.limits.append(_set_based_limit_class(pink)(self.robot, self._set_based))
 
     def _map(self, task, lower: np.ndarray, upper: np.ndarray, nq_vehicle: int) -> None:
         FrameTask = self._pink.tasks.FrameTask
@@ -97,10 +143,12 @@ class PinkIK:
             index = nq_vehicle + task.joint
             lower[index] = -_UNBOUNDED if th.lower_safety is None else th.lower_safety
             upper[index] = _UNBOUNDED if th.upper_safety is None else th.upper_safety
+        elif isinstance(task, (ObstacleDistance, MinimumAltitude)) and task.dim == 1:
+            self._set_based.append(task)
         else:
             raise TaskqpError(
                 f"PinkIK cannot map task {task.name!r} ({type(task).__name__}); it maps EndEffectorPose, "
-                "EndEffectorPosition, VehicleAttitude and JointLimit"
+                "EndEffectorPosition, VehicleAttitude, JointLimit, ObstacleDistance and MinimumAltitude"
             )
 
     def _set_targets(self, state, t: float) -> None:

@@ -45,6 +45,24 @@ def test_runs_in_simulate_and_keeps_a_joint_limit(jaco2):
 
 
 def test_unmapped_task_raises_naming_it(jaco2):
+    """A task pink has no counterpart for raises TaskqpError naming the task and what is mapped."""
     wall = tasks.VirtualWall(jaco2, [0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0])
     with pytest.raises(taskqp.TaskqpError, match="cannot map task .* it maps EndEffectorPose"):
         PinkIK(Hierarchy([tasks.EndEffectorPose(jaco2, jaco2.frame_pose(jaco2.state())), wall]))
+
+
+def test_obstacle_and_altitude_limits_hold_in_closed_loop(uvms):
+    """A target behind an obstacle and below the minimum altitude: the end-effector stops at its
+    safety distance (the limit is linearised: within 1 mm) and the vehicle keeps its altitude."""
+    state = uvms.state(position=[0.0, 0.0, 5.0], q=[0.0, 0.8, 0.0, 1.6, 0.0, 0.8, 0.0])
+    p = uvms.frame_pose(state)[0]
+    rock = tasks.Obstacle(p + [0.25, 0.0, 0.0], radius=0.05, name="rock")
+    safety = [
+        tasks.ObstacleDistance(uvms, rock, "ee", minimum=0.1),
+        tasks.MinimumAltitude(uvms, tasks.FlatSeabed(6.6), 1.5),
+    ]
+    goal = tasks.EndEffectorPosition(uvms, p + [0.4, 0.0, 0.8], gain=1.0)
+    log = taskqp.simulate(PinkIK(Hierarchy([safety, goal])), state, 3.0)
+    assert log.values["ee_rock_distance"][1:].min() >= 0.1 - 1e-3
+    assert log.values["vehicle_minimum_altitude"][1:].min() >= 1.5 - 1e-3
+    assert log.active["ee_rock_distance"].any() and log.active["vehicle_minimum_altitude"].any()
