@@ -20,19 +20,26 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from experiments.kinematic.solver_scenes import build_hierarchy, make_robot, make_scene, start_state
+from experiments.kinematic.solver_scenes import (
+    DEFAULT_ARM,
+    build_hierarchy,
+    make_robot,
+    make_scene,
+    start_state,
+)
 from experiments.plotting import new_figure, save
 from robots.rotations import quaternion_to_rotation
 from taskqp import HQP, STPIK, simulate
 from taskqp.errors import TaskqpError
 from taskqp.solvers.hqp.backends import BACKENDS
 from taskqp.solvers.mink.adapter import MinkIK
+from taskqp.solvers.pink.adapter import PinkIK
 from taskqp.tools.campaign import run_campaign
 from taskqp.tools.cli import format_table
 from taskqp.tools.registry import Experiment, Option, RunContext
 from tasks.end_effector import rotation_vector
 
-SOLVERS = ("stpik-fast", "stpik-exhaustive", "stpik-sns", *(f"hqp-{b}" for b in BACKENDS), "mink")
+SOLVERS = ("stpik-fast", "stpik-exhaustive", "stpik-sns", *(f"hqp-{b}" for b in BACKENDS), "mink", "pink")
 SUCCESS_POSITION_TOL = 0.01  # [m]
 SUCCESS_ANGLE_TOL = 0.05  # [rad]
 #: Bin edges of the violation histogram (depth past safety, rad or m); 0 gets its own bin.
@@ -49,7 +56,18 @@ def make_solver(name: str, hierarchy, dt: float):
         return HQP(hierarchy, name.removeprefix("hqp-"), dt=dt)
     if name == "mink":
         return MinkIK(hierarchy, dt=dt)
+    if name == "pink":
+        return PinkIK(hierarchy, dt=dt)
     raise TaskqpError(f"unknown solver {name!r}; valid: {', '.join(SOLVERS)}")
+
+
+def _solvers(text: str) -> tuple[str, ...]:
+    """The solvers named in a comma-separated list (all of SOLVERS when empty)."""
+    names = tuple(n.strip() for n in text.split(",") if n.strip()) or SOLVERS
+    unknown = [n for n in names if n not in SOLVERS]
+    if unknown:
+        raise TaskqpError(f"--solvers names unknown solvers {unknown}; valid: {', '.join(SOLVERS)}")
+    return names
 
 
 def _pose_errors(hierarchy, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -90,13 +108,14 @@ class SceneJob:
     duration: float
     dt: float
     solvers: tuple[str, ...]
+    arm: str = DEFAULT_ARM
 
 
 def run_scene(job: SceneJob) -> dict:
     """One scene with every solver: {"scene": ..., "runs": {solver: metrics}}."""
     duration, dt, solvers = job.duration, job.dt, job.solvers
-    scene = make_scene(job.index, job.seed)
-    robot = make_robot(scene.robot)
+    scene = make_scene(job.index, job.seed, job.arm)
+    robot = make_robot(scene.robot, scene.arm)
     runs = {}
     for name in solvers:
         hierarchy = build_hierarchy(scene, robot)
@@ -251,8 +270,10 @@ def run(ctx: RunContext) -> dict:
     scenes, duration, dt = options["scenes"], options["duration"], options["dt"]
     if scenes < 1 or options["workers"] < 0:
         raise TaskqpError(f"--scenes must be >= 1 and --workers >= 0, got {scenes} and {options['workers']}")
-    solvers = SOLVERS
-    jobs = [SceneJob(i, options["seed"], duration, dt, solvers) for i in range(scenes)]
+    solvers = _solvers(options.get("solvers", ""))
+    arm = options.get("robot", DEFAULT_ARM)
+    make_robot("jaco2", arm)  # an unknown arm fails here, before the campaign starts
+    jobs = [SceneJob(i, options["seed"], duration, dt, solvers, arm) for i in range(scenes)]
     results = run_campaign(
         run_scene,
         jobs,
@@ -274,6 +295,7 @@ def run(ctx: RunContext) -> dict:
     ]
     return {
         "scenes": scenes,
+        "robot": arm,
         "seed": options["seed"],
         "duration_s": duration,
         "dt_s": dt,
@@ -287,8 +309,8 @@ def run(ctx: RunContext) -> dict:
 EXPERIMENT = Experiment(
     name="compare-solvers",
     description=(
-        "STPIK (fast, exhaustive), HQP on every backend and mink on seeded random Jaco2 / UVMS "
-        "scenes: success, errors, violations, time per step"
+        "STPIK (fast, exhaustive), HQP on every backend, mink and pink on seeded random scenes of an "
+        "arm, fixed and on its vehicle: success, errors, violations, time per step"
     ),
     run=run,
     options=(
@@ -296,6 +318,13 @@ EXPERIMENT = Experiment(
         Option("duration", float, 5.0, "closed-loop duration of each run [s]"),
         Option("dt", float, 0.01, "control period [s]"),
         Option("seed", int, 0, "campaign seed"),
+        Option(
+            "robot",
+            str,
+            DEFAULT_ARM,
+            "the arm: jaco2_dh (thesis Table 5.1) or a shipped URDF arm (jaco2, gen3, oberon7)",
+        ),
+        Option("solvers", str, "", "comma-separated solvers to run (default: all)"),
         Option("workers", int, 0, "local worker processes; 0: one per core, 1: in this process"),
         Option(
             "scheduler", str, "", "Dask scheduler address (tcp://host:8786) to run the scenes on a cluster"

@@ -1,14 +1,18 @@
 """Seeded random scenes for the solver comparison (``taskqp run compare-solvers``).
 
-Scene i (seeded by (seed, i)) is on the fixed-base Jaco2 (even i) or the 13-DOF UVMS (odd i):
+Scene i (seeded by (seed, i)) is on the fixed-base arm (even i) or the arm on its vehicle (odd
+i); the arm is the thesis' DH Jaco2 by default, or any shipped URDF arm (``arm=``, robots.arms.
+SHIPPED_URDF_ARMS):
 
 - random joint limits: each joint's safety thresholds 0.05..1 rad inside its physical limits
-  (the arm's, or +-175 deg for the continuous joints), activation 0.1 rad further in;
+  (the arm's, or +-175 deg for the continuous joints; at most a quarter of the joint's range),
+  activation 0.1 rad further in;
 - a start inside the safety thresholds or, in START_OUTSIDE_FRACTION of the scenes, with one
   joint between its safety and physical thresholds;
 - a target: reachable (the end-effector pose at a random configuration within the limits, for
   the UVMS with the vehicle moved and level) or unreachable (the Jaco2: 1.4-1.8 m from its
-  base, beyond its reach; the UVMS: below the seabed, which its minimum-altitude task forbids);
+  base, beyond its reach; another arm: that range scaled by its reach over the Jaco2's; the
+  UVMS: below the seabed, which its minimum-altitude task forbids);
 - 0-2 spherical obstacles near the straight end-effector path, watched by the end-effector
   and the wrist (ObstacleDistance, clearance CLEARANCE).
 
@@ -41,6 +45,7 @@ ALTITUDE_RANGE = (1.6, 2.2)  # start altitude of the UVMS above the flat seabed 
 MINIMUM_ALTITUDE = 1.0  # [m]
 EE_GAIN = 2.0  # CLIK gain of the end-effector pose task [1/s]
 WATCHED_FRAMES = ("ee", "joint6")  # robot points kept clear of the obstacles (end-effector, wrist)
+DEFAULT_ARM = "jaco2_dh"  # the thesis' Table 5.1 arm; else a key of robots.arms.SHIPPED_URDF_ARMS
 
 
 @dataclass(frozen=True)
@@ -60,19 +65,34 @@ class Scene:
     start_outside: bool
     obstacles: tuple[tuple[tuple[float, float, float], float], ...]
     seabed_depth: float | None
+    arm: str = DEFAULT_ARM
 
     def describe(self) -> dict:
         return {
             "index": self.index,
             "robot": self.robot,
+            "arm": self.arm,
             "reachable": self.reachable,
             "start_outside": self.start_outside,
             "obstacles": len(self.obstacles),
         }
 
 
-def make_robot(kind: str) -> robots.UVMS:
-    arm = robots.arms.jaco2_7dof_spherical()
+def make_arm(name: str = DEFAULT_ARM) -> robots.Arm:
+    """The scenes' arm: "jaco2_dh" (thesis Table 5.1) or a shipped URDF arm's short name."""
+    return robots.arms.jaco2_7dof_spherical() if name == DEFAULT_ARM else robots.arms.shipped_arm(name)
+
+
+def _reach(arm: robots.Arm) -> float:
+    """Sum of the link lengths after the first joint [m] (an upper bound of the reach)."""
+    model = arm.model
+    lengths = [np.linalg.norm(model.jointPlacements[j].translation) for j in range(2, model.njoints)]
+    return float(sum(lengths) + np.linalg.norm(model.frames[model.getFrameId("ee")].placement.translation))
+
+
+def make_robot(kind: str, arm: str = DEFAULT_ARM) -> robots.UVMS:
+    """The fixed-base arm (kind "jaco2", the name kept for the default arm) or the arm on its vehicle."""
+    arm = make_arm(arm)
     if kind == "jaco2":
         return robots.UVMS.fixed_base(arm)
     return robots.UVMS(arm, mount=robots.mount_from([0.2, 0.0, 0.15], [np.pi, 0.0, 0.0]))
@@ -83,7 +103,7 @@ def _limits(robot: robots.UVMS, rng: np.random.Generator):
     for lo, hi in zip(robot.arm.lower, robot.arm.upper):
         lo = lo if np.isfinite(lo) else -CONTINUOUS_JOINT_LIMIT
         hi = hi if np.isfinite(hi) else CONTINUOUS_JOINT_LIMIT
-        m_lo, m_hi = rng.uniform(*SAFETY_MARGIN_RANGE, size=2)
+        m_lo, m_hi = np.minimum(rng.uniform(*SAFETY_MARGIN_RANGE, size=2), 0.25 * (hi - lo))
         physical.append((float(lo), float(hi)))
         safety.append((float(lo + m_lo), float(hi - m_hi)))
     return tuple(physical), tuple(safety)
@@ -95,11 +115,11 @@ def _inside(safety, rng: np.random.Generator) -> np.ndarray:
     return rng.uniform(lows, np.maximum(highs, lows))
 
 
-def make_scene(index: int, seed: int) -> Scene:
-    """Scene ``index`` of the campaign seeded by ``seed`` (module docstring)."""
+def make_scene(index: int, seed: int, arm: str = DEFAULT_ARM) -> Scene:
+    """Scene ``index`` of the campaign seeded by ``seed`` (module docstring), on ``arm``."""
     rng = np.random.default_rng([seed, index])
     kind = "jaco2" if index % 2 == 0 else "uvms"
-    robot = make_robot(kind)
+    robot = make_robot(kind, arm)
     physical, safety = _limits(robot, rng)
     q0 = _inside(safety, rng)
     start_outside = bool(rng.random() < START_OUTSIDE_FRACTION)
@@ -127,7 +147,8 @@ def make_scene(index: int, seed: int) -> Scene:
     p_target, R_target = robot.frame_pose(target_state)
     if not reachable and kind == "jaco2":
         direction = rng.normal(size=3)
-        p_target = direction / np.linalg.norm(direction) * rng.uniform(*JACO2_UNREACHABLE_RANGE)
+        scale = 1.0 if arm == DEFAULT_ARM else _reach(robot.arm) / _reach(make_arm())
+        p_target = direction / np.linalg.norm(direction) * rng.uniform(*JACO2_UNREACHABLE_RANGE) * scale
     elif not reachable:
         p_target = np.array([p_target[0], p_target[1], seabed + rng.uniform(0.6, 1.0)])
 
@@ -146,6 +167,7 @@ def make_scene(index: int, seed: int) -> Scene:
         start_outside=start_outside,
         obstacles=obstacles,
         seabed_depth=seabed,
+        arm=arm,
     )
 
 

@@ -69,3 +69,16 @@ def test_compare_solvers_short_setting(tmp_path, capsys):
             if n.startswith("hqp-") and "failed" not in m
         ]
         assert len(errors) == 5 and max(errors) - min(errors) < 1e-3, errors
+
+
+def test_compare_solvers_on_a_shipped_urdf_arm_with_chosen_solvers(tmp_path):
+    """--robot oberon7 --solvers stpik-fast,mink,pink: 2 scenes (fixed base and on the vehicle)
+    of the URDF underwater arm, only those three solvers, none failing to run."""
+    args = ["run", "compare-solvers", "--out", str(tmp_path), "--scenes", "2", "--duration", "0.5"]
+    args += ["--workers", "1", "--robot", "oberon7", "--solvers", "stpik-fast,mink,pink"]
+    assert cli.main(args) == 0
+    summary = json.loads((tmp_path / "compare-solvers" / "summary.json").read_text())
+    assert summary["robot"] == "oberon7" and list(summary["solvers"]) == ["stpik-fast", "mink", "pink"]
+    assert [s["robot"] for s in summary["per_scene"]] == ["jaco2", "uvms"]
+    assert all(s["arm"] == "oberon7" for s in summary["per_scene"])
+    assert cli.main(args[:-1] + ["stpik-fast,nope"]) == 2  # unknown solver: a clear error
