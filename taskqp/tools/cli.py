@@ -120,11 +120,20 @@ def format_table(rows: list[dict]) -> str:
 def _cmd_bench(args) -> int:
     table = registry.benchmarks()
     names = args.names or list(table)
+    results = {}
     for name in names:
         bench = registry.lookup("benchmark", name, table)
         print(f"== {name}: {bench.description} (repeat {args.repeat}, medians)")
-        print(format_table(bench.run(args.repeat)))
+        rows = bench.run(args.repeat)
+        results[name] = (bench.description, rows)
+        print(format_table(rows))
         print()
+    if args.json is not None:
+        from taskqp.tools.bench_json import bench_document, write_bench_json
+
+        print(
+            f"rows and machine description in {write_bench_json(args.json, bench_document(results, args.repeat))}"
+        )
     return 0
 
 
@@ -140,6 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="run timing benchmarks and print a table")
     bench.add_argument("names", nargs="*", help="benchmarks to run (default: all)")
     bench.add_argument("--repeat", type=int, default=2000, help="timed repeats per case (default: 2000)")
+    bench.add_argument("--json", type=Path, default=None, help="also write every row + the machine to FILE")
     return parser
 
 

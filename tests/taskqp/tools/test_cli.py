@@ -47,3 +47,27 @@ def test_registry_lookup_lists_choices():
     """registry.lookup names the valid choices when a name is unknown."""
     with pytest.raises(Exception, match="available: a, b"):
         registry.lookup("experiment", "c", {"a": 1, "b": 2})
+
+
+def test_bench_json_round_trips(tmp_path, capsys):
+    """`taskqp bench kinematics --json FILE` writes the printed rows and the machine; reading the
+    file back gives the same rows (infinities too) and a description with CPU, cores, versions."""
+    from taskqp.tools.bench_json import bench_document, read_bench_json, write_bench_json
+
+    path = tmp_path / "bench.json"
+    assert cli.main(["bench", "kinematics", "--repeat", "5", "--json", str(path)]) == 0
+    document = read_bench_json(path)
+    rows = document["benchmarks"]["kinematics"]["rows"]
+    assert rows and "UVMS 13-DOF" in str(rows) and document["repeat"] == 5
+    machine = document["machine"]
+    assert machine["cpu"] and machine["cores"] >= 1 and machine["libraries"]["pin"] and machine["python"]
+    again = read_bench_json(write_bench_json(tmp_path / "again.json", document))
+    assert again == document
+    special = bench_document(
+        {"x": ("d", [{"a": float("inf"), "b": -float("inf"), "c": 1.5, "s": "text"}])}, 1
+    )
+    back = read_bench_json(write_bench_json(tmp_path / "s.json", special))["benchmarks"]["x"]["rows"][0]
+    assert back == {"a": float("inf"), "b": -float("inf"), "c": 1.5, "s": "text"}
+    (tmp_path / "bad.json").write_text("{}")
+    with pytest.raises(Exception, match="not a taskqp-bench/1"):
+        read_bench_json(tmp_path / "bad.json")
