@@ -62,6 +62,7 @@ def _run_scenario(
     hierarchy.task("ee_position").set_target(_circle(robot))
     state = robot.state(q=Q0)
     log = taskqp.simulate(taskqp.STPIK(hierarchy), state, duration, dt=dt, progress=ctx.progress, label=label)
+    ctx.add_scene(label, log, hierarchy)
     free = taskqp.simulate(
         taskqp.STPIK(taskqp.Hierarchy([EndEffectorPosition(robot, _circle(robot), gain=2.0)])),
         state,

@@ -50,6 +50,10 @@ def _cmd_list(_args) -> int:
 def _experiment_parser(experiment: registry.Experiment) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog=f"taskqp run {experiment.name}", description=experiment.description)
     parser.add_argument("--out", type=Path, default=Path("results"), help="results root (default: ./results)")
+    parser.add_argument(
+        "--view", action="store_true", help="serve a 3-D replay of the run's scenes (127.0.0.1)"
+    )
+    parser.add_argument("--view-port", type=int, default=8080, help="first port of the --view servers")
     for option in experiment.options:
         flag = "--" + option.name.replace("_", "-")
         if option.type is bool:
@@ -74,6 +78,7 @@ def _experiment_parser(experiment: registry.Experiment) -> argparse.ArgumentPars
 def _cmd_run(args, rest: list[str]) -> int:
     experiment = registry.lookup("experiment", args.experiment, registry.experiments())
     options = vars(_experiment_parser(experiment).parse_args(rest))
+    view, view_port = options.pop("view"), options.pop("view_port")
     out_dir = options.pop("out") / experiment.name
     out_dir.mkdir(parents=True, exist_ok=True)
     context = registry.RunContext(out_dir=out_dir, options=options, progress=ProgressBar())
@@ -96,7 +101,27 @@ def _cmd_run(args, rest: list[str]) -> int:
     print(f"{experiment.name}: done in {elapsed:.1f} s; summary in {path}")
     for figure in sorted(out_dir.glob("*.png")):
         print(f"  figure: {figure}")
+    if view:
+        _view(experiment.name, context.scenes, view_port)
     return 0
+
+
+def _view(name: str, scenes: list, port: int) -> None:
+    """Serve one 3-D replay per scene the experiment offered, until Ctrl-C."""
+    if not scenes:
+        print(f"{name} has no 3-D scene to view", file=sys.stderr)
+        return
+    from taskqp import viz
+
+    viewers = [viz.replay(log, hierarchy, port=port + i) for i, (_, log, hierarchy) in enumerate(scenes)]
+    for (label, _, _), viewer in zip(scenes, viewers):
+        print(f"  replay {label}: {viewer.url}")
+    print("serving the replays (Ctrl-C to stop)")
+    try:
+        viewers[0].wait()
+    finally:
+        for viewer in viewers:
+            viewer.close()
 
 
 def format_table(rows: list[dict]) -> str:

@@ -31,11 +31,17 @@ class Option:
 
 @dataclass
 class RunContext:
-    """What an experiment run gets: where to write, its options, a progress reporter."""
+    """What an experiment run gets: where to write, its options, a progress reporter, and where
+    to leave its 3-D scenes (``add_scene``) for ``taskqp run NAME --view``."""
 
     out_dir: Path
     options: dict[str, Any]
     progress: Callable[[int, int, str], None] = field(default=lambda done, total, label: None)
+    scenes: list[tuple[str, Any, Any]] = field(default_factory=list)
+
+    def add_scene(self, label: str, log, hierarchy) -> None:
+        """Offer a run (a SimulationLog and the hierarchy that made it) for the 3-D replay."""
+        self.scenes.append((str(label), log, hierarchy))
 
 
 @dataclass(frozen=True)

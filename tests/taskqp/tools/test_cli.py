@@ -71,3 +71,27 @@ def test_bench_json_round_trips(tmp_path, capsys):
     (tmp_path / "bad.json").write_text("{}")
     with pytest.raises(Exception, match="not a taskqp-bench/1"):
         read_bench_json(tmp_path / "bad.json")
+
+
+def test_run_view_serves_a_replay_of_each_scene(tmp_path, capsys, monkeypatch):
+    """`taskqp run dexrov-joint-limits --view` serves one replay per scenario on 127.0.0.1 (the
+    wait for Ctrl-C is skipped here)."""
+    from taskqp.viz import viewer
+
+    served = []
+    monkeypatch.setattr(viewer.Viewer, "wait", lambda self: served.append(self))
+    port = viewer.free_port()
+    args = [
+        "run",
+        "dexrov-joint-limits",
+        "--out",
+        str(tmp_path),
+        "--duration",
+        "3",
+        "--view",
+        "--view-port",
+    ]
+    assert cli.main([*args, str(port)]) == 0
+    out = capsys.readouterr().out
+    assert f"http://127.0.0.1:{port}" in out and out.count("replay ") >= 2
+    assert len(served) == 1 and served[0].log.t.shape == (300,)
