@@ -50,7 +50,7 @@ def cpu_model() -> str:
 
 def machine_description() -> dict:
     """CPU, core count, OS, Python and the versions of the libraries the timings depend on."""
-    versions = {}
+    versions: dict[str, str | None] = {}
     for name in LIBRARIES:
         try:
             versions[name] = metadata.version(name)

@@ -9,6 +9,7 @@ import socket
 import threading
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -75,7 +76,7 @@ class Viewer:
         self._data = robot.model.createData()
         self._offset = robot.model.njoints - robot.arm.model.njoints  # arm joint j is robot joint j + offset
         self._base = robot.model.getFrameId("base")
-        self._nodes: dict[str, object] = {}
+        self._nodes: dict[str, Any] = {}
         self._shapes: dict[int | None, list[Shape]] = {}
         for shape in robot_shapes(robot):
             node = self._node_name(shape.arm_joint)
@@ -83,7 +84,7 @@ class Viewer:
                 self._nodes[node] = self.server.scene.add_frame(node, show_axes=False)
             self._shapes.setdefault(shape.arm_joint, []).append(shape)
             self._draw_shape(shape, None)
-        self._tint: dict[object, int] = {}  # arm joint or obstacle name -> status drawn
+        self._tint: dict[tuple[str, Any], int] = {}  # arm joint or obstacle name -> status drawn
         self._watched_joint = {w.task: self._arm_joint_of(w.frame) for w in self.scene.watched}
         for obstacle in self.scene.obstacles:
             self._draw_obstacle(obstacle, 0)
@@ -142,7 +143,7 @@ class Viewer:
         """Colour what each set-based task watches by its threshold status (Fig. 4.1): the links on
         the joint carrying its robot point, and its obstacle; inside (0) shows the plain colours.
         viser colours are fixed, so a shape is re-drawn when its colour changes."""
-        wanted: dict[object, int] = {}
+        wanted: dict[tuple[str, Any], int] = {}
         for task, status in statuses.items():
             if task in self._watched_joint:
                 joint = self._watched_joint[task]
@@ -254,7 +255,7 @@ class Replay(Viewer):
         while not self._stop.is_set():
             if self.play.value:
                 nxt = int(self.slider.value) + stride
-                self.slider.value = 0 if nxt >= len(self.log.t) else nxt
+                self.slider.value = 0 if nxt >= len(self.log.t) else nxt  # type: ignore[misc]  # viser handles are writable
             time.sleep(0.04)
 
     def close(self) -> None:

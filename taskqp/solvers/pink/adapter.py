@@ -25,6 +25,7 @@ Other tasks raise TaskqpError.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -111,7 +112,7 @@ class PinkIK:
         upper = np.array(self.model.upperPositionLimit)
         nq_vehicle = self.model.nq - self.robot.n_joints
         lower[nq_vehicle:], upper[nq_vehicle:] = -_UNBOUNDED, _UNBOUNDED
-        self._tasks: list[tuple[object, object]] = []
+        self._tasks: list[tuple[Any, Any]] = []
         self._set_based: list[object] = []
         for task in (t for level in hierarchy.enabled_levels() for t in level):
             self._map(task, lower, upper, nq_vehicle)
