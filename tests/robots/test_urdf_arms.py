@@ -14,9 +14,10 @@ JACO2_FINGERS = [f"j2s7s300_joint_finger_{i}" for i in (1, 2, 3)] + [
 
 
 @pytest.mark.parametrize("name", sorted(arms.SHIPPED_URDF_ARMS))
-def test_shipped_arm_fk_matches_mujoco_urdf_parser(name):
+def test_shipped_arm_fk_matches_mujoco_urdf_parser(name, tmp_path, monkeypatch):
     """Every link of the shipped arm sits where MuJoCo's URDF import of the same file puts it
     (1e-9 m, 1e-9 on rotation entries), locked joints held at their lock value (0)."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its parser warnings to ./MUJOCO_LOG.TXT
     arm = arms.shipped_arm(name)
     spec = mujoco.MjSpec.from_file(arm.source)
     spec.compiler.fusestatic = False  # keep every link a body
