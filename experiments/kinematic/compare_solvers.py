@@ -24,7 +24,13 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from experiments.kinematic.solver_scenes import build_hierarchy, make_robot, make_scene, start_state
+from experiments.kinematic.solver_scenes import (
+    DEFAULT_ARM,
+    build_hierarchy,
+    make_robot,
+    make_scene,
+    start_state,
+)
 from experiments.plotting import new_figure, save
 from robots.rotations import quaternion_to_rotation
 from taskqp import make_solver, simulate, solver_names
@@ -35,7 +41,7 @@ from taskqp.tools.cli import format_table
 from taskqp.tools.registry import Experiment, Option, RunContext
 from tasks.end_effector import rotation_vector
 
-SOLVERS = ("stpik-fast", "stpik-exhaustive", "stpik-sns", *(f"hqp-{b}" for b in BACKENDS), "mink")
+SOLVERS = ("stpik-fast", "stpik-exhaustive", "stpik-sns", *(f"hqp-{b}" for b in BACKENDS), "mink", "pink")
 SUCCESS_POSITION_TOL = 0.01  # [m]
 SUCCESS_ANGLE_TOL = 0.05  # [rad]
 #: Bin edges of the violation histogram (depth past safety, rad or m); 0 gets its own bin.
@@ -104,13 +110,14 @@ class SceneJob:
     duration: float
     dt: float
     solvers: tuple[str, ...]
+    arm: str = DEFAULT_ARM
 
 
 def run_scene(job: SceneJob) -> dict:
     """One scene with every solver: {"scene": ..., "runs": {solver: metrics}}."""
     duration, dt, solvers = job.duration, job.dt, job.solvers
-    scene = make_scene(job.index, job.seed)
-    robot = make_robot(scene.robot)
+    scene = make_scene(job.index, job.seed, job.arm)
+    robot = make_robot(scene.robot, scene.arm)
     runs = {}
     for name in solvers:
         hierarchy = build_hierarchy(scene, robot)
@@ -266,7 +273,9 @@ def run(ctx: RunContext) -> dict:
     if scenes < 1 or options["workers"] < 0:
         raise TaskqpError(f"--scenes must be >= 1 and --workers >= 0, got {scenes} and {options['workers']}")
     solvers = parse_solvers(options["solvers"])
-    jobs = [SceneJob(i, options["seed"], duration, dt, solvers) for i in range(scenes)]
+    arm = options.get("robot", DEFAULT_ARM)
+    make_robot("jaco2", arm)  # an unknown arm fails here, before the campaign starts
+    jobs = [SceneJob(i, options["seed"], duration, dt, solvers, arm) for i in range(scenes)]
     results = run_campaign(
         run_scene,
         jobs,
@@ -288,6 +297,7 @@ def run(ctx: RunContext) -> dict:
     ]
     return {
         "scenes": scenes,
+        "robot": arm,
         "seed": options["seed"],
         "duration_s": duration,
         "dt_s": dt,
@@ -301,8 +311,8 @@ def run(ctx: RunContext) -> dict:
 EXPERIMENT = Experiment(
     name="compare-solvers",
     description=(
-        "STPIK (fast, exhaustive), HQP on every backend and mink on seeded random Jaco2 / UVMS "
-        "scenes: success, errors, violations, time per step"
+        "STPIK (fast, exhaustive), HQP on every backend, mink and pink on seeded random scenes of an "
+        "arm, fixed and on its vehicle: success, errors, violations, time per step"
     ),
     run=run,
     options=(
@@ -310,6 +320,12 @@ EXPERIMENT = Experiment(
         Option("duration", float, 5.0, "closed-loop duration of each run [s]"),
         Option("dt", float, 0.01, "control period [s]"),
         Option("seed", int, 0, "campaign seed"),
+        Option(
+            "robot",
+            str,
+            DEFAULT_ARM,
+            "the arm: jaco2_dh (thesis Table 5.1) or a shipped URDF arm (jaco2, gen3, oberon7)",
+        ),
         Option(
             "solvers",
             str,

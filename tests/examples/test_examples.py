@@ -3,6 +3,8 @@
 import importlib.util
 from pathlib import Path
 
+import pytest
+
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
@@ -26,3 +28,13 @@ def test_admittance_contact_example_settles_at_the_series_stiffness():
     result = _load("admittance_contact").main(["--depth", "0.02", "--duration", "6"])
     assert abs(result["force_N"] - result["expected_N"]) < 0.01 * result["expected_N"]
     assert result["without_filter_N"] > 10 * result["force_N"]
+
+
+@pytest.mark.parametrize("name", ["jaco2_on_bluerov2", "gen3_on_bluerov2", "oberon7_on_bluerov2"])
+def test_shipped_arm_on_bluerov2_reaches_its_target_within_limits(name, tmp_path):
+    """Each shipped URDF arm on a BlueROV2 Heavy (headless): the end-effector reaches the end of
+    its 4 s line, no joint passes its safety threshold, the guard keeps (nearly) its 10 cm."""
+    result = _load(name).main(["--duration", "4.5"])
+    assert result["final_position_error_m"] < 2e-3
+    assert result["joint_limit_depth_past_safety"] <= 1e-9
+    assert result["min_clearance_m"] >= 0.1 - 0.005

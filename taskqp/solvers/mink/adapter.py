@@ -33,7 +33,7 @@ from taskqp.errors import SolverError, TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
 from taskqp.solvers.base import DEFAULT_DT
 from taskqp.solvers.evaluation import Evaluator
-from taskqp.solvers.mink.mujoco_model import CollisionSphere, qpos_of, robot_mjcf, zeta_from_qvel
+from taskqp.solvers.mink.mujoco_model import CollisionSphere, qpos_of, robot_model, zeta_from_qvel
 from taskqp.solvers.report import SolverReport
 from tasks import (
     EndEffectorPose,
@@ -67,11 +67,9 @@ class MinkIK:
     ) -> None:
         try:
             import mink
-            import mujoco
         except ImportError as err:
             raise TaskqpError("MinkIK needs mink and mujoco: pip install mink") from err
         self._mink = mink
-        self._mujoco = mujoco
         if not isinstance(hierarchy, Hierarchy):
             raise TaskqpError(f"MinkIK needs a taskqp.Hierarchy, got {type(hierarchy).__name__}")
         self.hierarchy = hierarchy
@@ -93,9 +91,12 @@ class MinkIK:
         environment: list[str] = []
         for task in (t for level in self.hierarchy.enabled_levels() for t in level):
             self._map(task, ranges, spheres, pairs, environment)
-        xml = robot_mjcf(self.robot, joint_ranges=ranges, spheres=spheres)
-        xml = xml.replace("<worldbody>", "<worldbody>\n" + self._environment_body(environment), 1)
-        self.model = self._mujoco.MjModel.from_xml_string(xml)
+        self.model = robot_model(
+            self.robot,
+            joint_ranges=ranges,
+            spheres=spheres,
+            environment_mjcf=self._environment_body(environment),
+        )
         self.configuration = mink.Configuration(self.model)
         names = [f"joint{j + 1}" for j in range(self.robot.n_joints)]
         finite = {n: v for n, v in zip(names, self.robot.arm.velocity_limits) if np.isfinite(v)}
