@@ -260,6 +260,7 @@ def run(ctx: RunContext) -> dict:
         scheduler=options["scheduler"] or None,
         progress=ctx.progress,
         label="compare-solvers",
+        journal=ctx.journal(),
     )
     summary = _aggregate(results, solvers)
     _figures(results, solvers, ctx.out_dir)
@@ -274,6 +275,7 @@ def run(ctx: RunContext) -> dict:
     ]
     return {
         "scenes": scenes,
+        "failed_scenes": results.failure_summary(),
         "seed": options["seed"],
         "duration_s": duration,
         "dt_s": dt,

@@ -209,16 +209,17 @@ def run(ctx: RunContext) -> dict:
         ctx.options["workers"],
         ctx.options["ik_dt"],
     )
-    outcomes: list[SceneOutcome] = run_campaign(
+    outcomes = run_campaign(
         _scene,
         [(index, seed, ik_dt) for index in range(count)],
         workers=workers,
         scheduler=ctx.options["scheduler"] or None,
         progress=ctx.progress,
         label="planner-campaign",
+        journal=ctx.journal(),
+        decode=lambda record: SceneOutcome(**record),
     )
-    outcomes.sort(key=lambda o: o.index)
-    summary = summarise(outcomes)
+    summary = {**summarise(outcomes), "failed_scenes": outcomes.failure_summary()}
     _figures(summary, outcomes, ctx)
     return summary
 

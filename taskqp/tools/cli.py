@@ -3,34 +3,29 @@
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import platform
 import sys
 import time
+from datetime import UTC, datetime
 from pathlib import Path
-
-import numpy as np
+from typing import NoReturn
 
 from taskqp.errors import TaskqpError
 from taskqp.tools import registry
+from taskqp.tools.campaign import to_json
 from taskqp.tools.progress import ProgressBar
+from taskqp.tools.results import ResultFolder
+
+#: Exit status of a run stopped by Ctrl-C (128 + SIGINT).
+INTERRUPTED = 130
 
 
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None if np.isnan(value) else ("inf" if value > 0 else "-inf")
-    if isinstance(value, Path):
-        return str(value)
-    return value
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 def _cmd_list(_args) -> int:
@@ -48,7 +43,7 @@ def _cmd_list(_args) -> int:
 
 
 def _experiment_parser(experiment: registry.Experiment) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=f"taskqp run {experiment.name}", description=experiment.description)
+    parser = OneLineParser(prog=f"taskqp run {experiment.name}", description=experiment.description)
     parser.add_argument("--out", type=Path, default=Path("results"), help="results root (default: ./results)")
     for option in experiment.options:
         flag = "--" + option.name.replace("_", "-")
@@ -71,18 +66,55 @@ def _experiment_parser(experiment: registry.Experiment) -> argparse.ArgumentPars
     return parser
 
 
+def _parse_options(experiment: registry.Experiment, rest: list[str]) -> tuple[Path, dict]:
+    """The run's ``--out`` root and options, every option checked against its declared range."""
+    options = vars(_experiment_parser(experiment).parse_args(rest))
+    out_root = options.pop("out")
+    for option in experiment.options:
+        option.check(options[option.name])
+    return out_root, options
+
+
+def _published(value, folder: ResultFolder):
+    """``value`` with paths into the staging folder rewritten to where they are published."""
+    if isinstance(value, dict):
+        return {k: _published(v, folder) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_published(v, folder) for v in value]
+    if isinstance(value, str) and value.startswith(str(folder.staging)):
+        return str(folder.final) + value[len(str(folder.staging)) :]
+    return value
+
+
 def _cmd_run(args, rest: list[str]) -> int:
     experiment = registry.lookup("experiment", args.experiment, registry.experiments())
-    options = vars(_experiment_parser(experiment).parse_args(rest))
-    out_dir = options.pop("out") / experiment.name
-    out_dir.mkdir(parents=True, exist_ok=True)
-    context = registry.RunContext(out_dir=out_dir, options=options, progress=ProgressBar())
+    out_root, options = _parse_options(experiment, rest)
+    folder = ResultFolder(out_root, experiment.name)  # checks --out is writable before computing
+    context = registry.RunContext(
+        out_dir=folder.staging,
+        options=options,
+        progress=ProgressBar(),
+        experiment=experiment.name,
+        journal_dir=folder.journal_dir,
+    )
+    started = datetime.now(UTC).isoformat(timespec="seconds")
     start = time.perf_counter()
-    summary = experiment.run(context)
+    try:
+        summary = experiment.run(context)
+    except BaseException as err:
+        folder.discard()
+        kept = f"; {folder.final} is untouched" if folder.final.exists() else ""
+        if isinstance(err, KeyboardInterrupt):
+            print(f"\n{experiment.name}: interrupted ({err}){kept}", file=sys.stderr)
+            return INTERRUPTED
+        print(f"{experiment.name}: failed{kept}", file=sys.stderr)
+        raise
     elapsed = time.perf_counter() - start
+    journals = [j for j in context.journals if j.exists()]
     document = {
         "experiment": experiment.name,
         "options": options,
+        "started_utc": started,
         "elapsed_s": elapsed,
         "machine": {
             "python": platform.python_version(),
@@ -90,12 +122,15 @@ def _cmd_run(args, rest: list[str]) -> int:
             "processor": platform.machine(),
         },
         **summary,
+        "files": sorted({p.name for p in folder.own_files()} | {j.name for j in journals} | {"summary.json"}),
     }
-    path = out_dir / "summary.json"
-    path.write_text(json.dumps(_jsonable(document), indent=2) + "\n")
-    print(f"{experiment.name}: done in {elapsed:.1f} s; summary in {path}")
-    for figure in sorted(out_dir.glob("*.png")):
-        print(f"  figure: {figure}")
+    figures = folder.own_files("*.png")
+    replaced = folder.publish(_published(to_json(document), folder), journals)
+    print(f"{experiment.name}: done in {elapsed:.1f} s; summary in {folder.final / 'summary.json'}")
+    if replaced is not None:
+        print(f"  replaced the previous run, kept as {replaced}")
+    for figure in figures:
+        print(f"  figure: {folder.published_path(figure)}")
     return 0
 
 
@@ -128,8 +163,15 @@ def _cmd_bench(args) -> int:
     return 0
 
 
+def positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="taskqp", description="Planning and control of underwater vehicle-manipulator systems."
     )
     parser.add_argument("-v", "--verbose", action="store_true", help="log at INFO level")
@@ -139,7 +181,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("experiment")
     bench = sub.add_parser("bench", help="run timing benchmarks and print a table")
     bench.add_argument("names", nargs="*", help="benchmarks to run (default: all)")
-    bench.add_argument("--repeat", type=int, default=2000, help="timed repeats per case (default: 2000)")
+    bench.add_argument(
+        "--repeat", type=positive_int, default=2000, help="timed repeats per case (default: 2000)"
+    )
     return parser
 
 

@@ -7,6 +7,9 @@ can register theirs the same way.
 
 from __future__ import annotations
 
+import hashlib
+import json
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
@@ -19,23 +22,67 @@ EXPERIMENT_GROUP = "taskqp.experiments"
 BENCHMARK_GROUP = "taskqp.benchmarks"
 
 
+#: Options that change how a campaign runs, not what it computes (left out of journal names).
+EXECUTION_OPTIONS = frozenset({"workers", "scheduler"})
+
+
 @dataclass(frozen=True)
 class Option:
-    """A command-line option of an experiment: ``--name VALUE`` (a flag when type is bool)."""
+    """A command-line option of an experiment: ``--name VALUE`` (a flag when type is bool).
+
+    ``minimum``/``maximum`` bound a number (inclusive), ``choices`` lists the valid values;
+    the CLI checks them, and that floats are finite, before the experiment runs.
+    """
 
     name: str
     type: type
     default: Any
     help: str
+    minimum: float | None = None
+    maximum: float | None = None
+    choices: tuple | None = None
+
+    def check(self, value: Any) -> None:
+        """Raise TaskqpError naming the option and what is valid when ``value`` is not."""
+        flag = "--" + self.name.replace("_", "-")
+        if self.choices is not None and value not in self.choices:
+            raise TaskqpError(f"{flag} must be one of {', '.join(map(str, self.choices))}, got {value!r}")
+        if self.type in (int, float) and not isinstance(value, bool):
+            if isinstance(value, float) and not math.isfinite(value):
+                raise TaskqpError(f"{flag} must be a finite number, got {value}")
+            if self.minimum is not None and value < self.minimum:
+                raise TaskqpError(f"{flag} must be >= {self.minimum:g}, got {value}")
+            if self.maximum is not None and value > self.maximum:
+                raise TaskqpError(f"{flag} must be <= {self.maximum:g}, got {value}")
 
 
 @dataclass
 class RunContext:
-    """What an experiment run gets: where to write, its options, a progress reporter."""
+    """What an experiment run gets: where to write, its options, a progress reporter.
+
+    ``out_dir`` is the run's own (fresh) folder; ``journal_dir``, when set, holds the campaign
+    journals that survive an interrupted run so that the same command resumes it.
+    """
 
     out_dir: Path
     options: dict[str, Any]
     progress: Callable[[int, int, str], None] = field(default=lambda done, total, label: None)
+    experiment: str = "experiment"
+    journal_dir: Path | None = None
+    #: the journals handed out by :meth:`journal` (the CLI moves them into the run's folder)
+    journals: list[Path] = field(default_factory=list)
+
+    def journal(self, name: str = "scenes") -> Path | None:
+        """The JSONL journal of this run's campaign ``name`` (None when the run keeps none):
+        one file per experiment and options (``workers``/``scheduler`` aside)."""
+        if self.journal_dir is None:
+            return None
+        relevant = {k: v for k, v in sorted(self.options.items()) if k not in EXECUTION_OPTIONS}
+        key = hashlib.sha256(json.dumps(relevant, default=str).encode()).hexdigest()[:12]
+        path = self.journal_dir / f"{self.experiment}-{name}-{key}.jsonl"
+        if path not in self.journals:
+            self.journals.append(path)
+        return path
 
 
 @dataclass(frozen=True)

@@ -52,7 +52,7 @@ def test_default_workers_use_the_pool(monkeypatch):
     monkeypatch.setattr(
         campaign,
         "_on_pool",
-        lambda f, items, workers, report, label: calls.append(workers) or [f(i) for i in items],
+        lambda f, todo, workers, finished: calls.append(workers) or [finished(i, f(x), 0.0) for i, x in todo],
     )
     monkeypatch.setattr(campaign.os, "cpu_count", lambda: 2)
     assert run_campaign(square_plus_one, range(3)) == [1, 2, 5] and calls == [2]
