@@ -9,8 +9,20 @@ from robots.errors import TaskqpError
 QUATERNION_NORM_TOLERANCE = 1e-6
 
 
+def _refuse_text_and_flags(value, name: str, what: str) -> None:
+    """Strings and booleans are not numbers here, even where numpy would convert them
+    (``"1.0"`` from a config file, ``True`` for 1): name the argument instead."""
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        raise TaskqpError(f"{name} must be {what}, got {type(value).__name__} {value!r}")
+    if isinstance(value, (list, tuple, np.ndarray)):
+        kind = np.asarray(value).dtype.kind
+        if kind in "USb":
+            raise TaskqpError(f"{name} must be {what}, got {value!r}")
+
+
 def as_vector(value, size: int | None, name: str) -> np.ndarray:
     """Return ``value`` as a finite float64 vector of length ``size`` (any length if None)."""
+    _refuse_text_and_flags(value, name, "a vector of numbers")
     try:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as err:
@@ -27,6 +39,7 @@ def as_vector(value, size: int | None, name: str) -> np.ndarray:
 
 def as_matrix(value, shape: tuple[int, int], name: str) -> np.ndarray:
     """Return ``value`` as a finite float64 matrix of the given shape."""
+    _refuse_text_and_flags(value, name, "a matrix of numbers")
     try:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as err:
@@ -40,10 +53,11 @@ def as_matrix(value, shape: tuple[int, int], name: str) -> np.ndarray:
 
 def as_scalar(value, name: str, *, positive: bool = False, nonnegative: bool = False) -> float:
     """Return ``value`` as a finite float, optionally required > 0 or >= 0."""
+    _refuse_text_and_flags(value, name, "a number")
     try:
         number = float(value)
     except (TypeError, ValueError) as err:
-        raise TaskqpError(f"{name} must be a number, got {value!r}") from err
+        raise TaskqpError(f"{name} must be a number, got {type(value).__name__} {value!r}") from err
     if not np.isfinite(number):
         raise TaskqpError(f"{name} must be finite, got {number}")
     if positive and number <= 0.0:
@@ -70,3 +84,22 @@ def as_unit_quaternion(value, name: str = "quaternion") -> np.ndarray:
     if quaternion[0] < 0.0:
         quaternion = -quaternion
     return quaternion
+
+
+def as_count(value, name: str, *, minimum: int = 0) -> int:
+    """Return ``value`` as an int >= ``minimum`` (an integral float such as 3.0 is accepted)."""
+    _refuse_text_and_flags(value, name, f"an integer >= {minimum}")
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as err:
+        raise TaskqpError(f"{name} must be an integer >= {minimum}, got {value!r}") from err
+    if not np.isfinite(number) or number != int(number) or number < minimum:
+        raise TaskqpError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(number)
+
+
+def as_flag(value, name: str) -> bool:
+    """Return ``value`` as a bool; only True/False (not "no", 0 or 1) are accepted."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise TaskqpError(f"{name} must be true or false, got {type(value).__name__} {value!r}")

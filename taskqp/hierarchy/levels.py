@@ -6,7 +6,10 @@ not set-based activation, which the solvers decide each step from the task's val
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Iterable, Iterator, Sequence
+
+import numpy as np
 
 from robots import UVMS
 from taskqp.errors import TaskqpError
@@ -22,7 +25,13 @@ class Hierarchy:
     def __init__(self, levels: Iterable[LevelSpec]) -> None:
         self._levels: list[list[Task]] = []
         self._disabled: set[str] = set()
+        self._names: set[str] = set()  # every task's name: O(1) uniqueness checks
+        self._robot: UVMS | None = None
         self.version = 0  # bumped on every structural change, so solvers can refresh caches
+        if isinstance(levels, (Task, str, bytes)) or not isinstance(levels, Iterable):
+            raise TaskqpError(
+                f"Hierarchy needs a list of levels (each a task or a list of tasks), got {type(levels).__name__}"
+            )
         for level in levels:
             self.append_level(level)
         if not self._levels:
@@ -31,7 +40,14 @@ class Hierarchy:
     # ------------------------------------------------------------------ structure
     @staticmethod
     def _as_level(level: LevelSpec) -> list[Task]:
-        tasks = [level] if isinstance(level, Task) else list(level)
+        if isinstance(level, Task):
+            tasks = [level]
+        elif isinstance(level, (str, bytes)) or not isinstance(level, Iterable):
+            raise TaskqpError(
+                f"a level is a task or a list of tasks (tasks.*), got {type(level).__name__} {level!r}"
+            )
+        else:
+            tasks = list(level)
         if not tasks:
             raise TaskqpError("a level needs at least one task")
         for task in tasks:
@@ -40,31 +56,43 @@ class Hierarchy:
         return tasks
 
     def _check_new(self, tasks: list[Task]) -> None:
-        names = [t.name for t in self.tasks()] + [t.name for t in tasks]
-        duplicates = sorted({n for n in names if names.count(n) > 1})
+        """Unique names and one robot; O(len(tasks)) with the name set (building N levels is linear)."""
+        new_names = [t.name for t in tasks]
+        duplicates = sorted({n for n in new_names if n in self._names} | _repeated(new_names))
         if duplicates:
             raise TaskqpError(
                 f"task names must be unique in a hierarchy; repeated: {', '.join(duplicates)} (pass name=...)"
             )
-        robots = {id(t.robot) for t in self.tasks()} | {id(t.robot) for t in tasks}
-        if len(robots) > 1:
+        robot = self._robot if self._robot is not None else tasks[0].robot
+        if any(t.robot is not robot for t in tasks):
             raise TaskqpError("all tasks of a hierarchy must be built on the same robot")
+
+    def _register(self, tasks: list[Task]) -> None:
+        self._names.update(t.name for t in tasks)
+        if self._robot is None:
+            self._robot = tasks[0].robot
 
     def append_level(self, level: LevelSpec) -> None:
         """Add a level below the others (lowest priority)."""
         self.insert_level(len(self._levels), level)
 
     def insert_level(self, index: int, level: LevelSpec) -> None:
-        """Insert a level at priority ``index`` (0 = highest)."""
+        """Insert a level at priority ``index`` (0 = highest, ``len(self)`` = lowest)."""
+        index = self._check_position(index, "insert_level index")
         tasks = self._as_level(level)
         self._check_new(tasks)
         self._levels.insert(index, tasks)
+        self._register(tasks)
         self.version += 1
 
     def add_task(self, task: Task, level: int) -> None:
         """Add ``task`` to an existing level (equal priority with its tasks)."""
+        if not isinstance(task, (EqualityTask, SetBasedTask)):
+            raise TaskqpError(f"add_task needs an equality or set-based task (tasks.*), got {task!r}")
+        target = self._level(level)
         self._check_new([task])
-        self._level(level).append(task)
+        target.append(task)
+        self._register([task])
         self.version += 1
 
     def remove(self, name: str) -> Task:
@@ -74,18 +102,26 @@ class Hierarchy:
         if not self._levels[index]:
             del self._levels[index]
         self._disabled.discard(name)
+        self._names.discard(name)
         self.version += 1
         return task
 
     def move_level(self, index: int, to: int) -> None:
         """Reorder: move level ``index`` to priority ``to``."""
-        level = self._levels.pop(self._check_index(index))
+        index = self._check_index(index)
+        to = self._check_index(to)
+        level = self._levels.pop(index)
         self._levels.insert(to, level)
         self.version += 1
 
     def reorder(self, order: Sequence[int]) -> None:
         """Put the levels in the given order of their current indices."""
-        if sorted(order) != list(range(len(self._levels))):
+        if isinstance(order, (str, bytes)) or not isinstance(order, Iterable):
+            raise TaskqpError(f"reorder needs a permutation of 0..{len(self._levels) - 1}, got {order!r}")
+        order = list(order)
+        if any(isinstance(i, bool) or not isinstance(i, (int, np.integer)) for i in order) or sorted(
+            order
+        ) != list(range(len(self._levels))):
             raise TaskqpError(f"reorder needs a permutation of 0..{len(self._levels) - 1}, got {list(order)}")
         self._levels = [self._levels[i] for i in order]
         self.version += 1
@@ -110,7 +146,7 @@ class Hierarchy:
     # ------------------------------------------------------------------ queries
     @property
     def robot(self) -> UVMS:
-        return self._levels[0][0].robot
+        return self._levels[0][0].robot if self._levels else self._robot
 
     @property
     def levels(self) -> list[list[Task]]:
@@ -142,6 +178,8 @@ class Hierarchy:
         return f"Hierarchy([{body}])"
 
     def _find(self, name: str) -> tuple[int, Task]:
+        if not isinstance(name, str):
+            raise TaskqpError(f"a task is named by a string, got {type(name).__name__} {name!r}")
         for index, level in enumerate(self._levels):
             for task in level:
                 if task.name == name:
@@ -149,9 +187,24 @@ class Hierarchy:
         raise TaskqpError(f"no task named {name!r}; tasks: {', '.join(t.name for t in self.tasks())}")
 
     def _check_index(self, index: int) -> int:
+        """An existing level's index (negative counts from the lowest priority, as in a list)."""
+        if isinstance(index, bool) or not isinstance(index, (int, np.integer)):
+            raise TaskqpError(f"a level index is an integer, got {type(index).__name__} {index!r}")
         if not -len(self._levels) <= index < len(self._levels):
             raise TaskqpError(f"level index {index} out of range 0..{len(self._levels) - 1}")
-        return index
+        return int(index) % len(self._levels)
+
+    def _check_position(self, index: int, what: str) -> int:
+        """A place to insert a level: 0..len(self) (no silent clamping as list.insert does)."""
+        if isinstance(index, bool) or not isinstance(index, (int, np.integer)):
+            raise TaskqpError(f"{what} is an integer, got {type(index).__name__} {index!r}")
+        if not 0 <= index <= len(self._levels):
+            raise TaskqpError(f"{what} {index} out of range 0..{len(self._levels)}")
+        return int(index)
 
     def _level(self, index: int) -> list[Task]:
         return self._levels[self._check_index(index)]
+
+
+def _repeated(names: list[str]) -> set[str]:
+    return {name for name, count in Counter(names).items() if count > 1}

@@ -16,7 +16,11 @@ A file is a list of levels, highest priority first; each level lists its tasks b
 The robot is passed as the first argument of every task. A parameter written as a table with
 a ``type`` key builds that object first (e.g. ``obstacle = { type = "Sphere", ... }``); a
 ``type`` naming a function that returns several tasks (e.g. ``joint_limits``) puts all of them
-in the level. ``enabled = false`` on a task loads it disabled.
+in the level. ``enabled = false`` on a task loads it disabled (``enabled`` must be a boolean).
+
+``load_hierarchy`` takes a path; a bare file name (no directory) that does not exist in the
+current directory names a bundled file (``bundled_hierarchies()``); a path with a directory
+that does not exist is an error, never a bundled file of the same name.
 """
 
 from __future__ import annotations
@@ -57,6 +61,10 @@ def _build(spec: dict, robot: UVMS, where: str, library: dict):
     if not isinstance(spec, dict) or "type" not in spec:
         raise TaskqpError(f"{where}: expected a table with a 'type' key, got {spec!r}")
     type_name = spec["type"]
+    if not isinstance(type_name, str):
+        raise TaskqpError(f"{where}: 'type' must be a string naming a task, got {type_name!r}")
+    if "enabled" in spec and not isinstance(spec["enabled"], bool):
+        raise TaskqpError(f"{where}: 'enabled' must be true or false, got {spec['enabled']!r}")
     factory = library.get(type_name)
     if factory is None:
         raise TaskqpError(f"{where}: unknown type {type_name!r}; valid types: {', '.join(sorted(library))}")
@@ -76,10 +84,15 @@ def _build(spec: dict, robot: UVMS, where: str, library: dict):
         takes_robot = True
     try:
         return factory(robot, **kwargs) if takes_robot else factory(**kwargs)
-    except TypeError as err:
-        raise TaskqpError(f"{where} ({type_name}): {err}{_signature_hint(factory)}") from err
     except TaskqpError as err:
         raise TaskqpError(f"{where} ({type_name}): {err}") from err
+    except TypeError as err:
+        raise TaskqpError(f"{where} ({type_name}): {err}{_signature_hint(factory)}") from err
+    except (ValueError, IndexError, KeyError, AttributeError) as err:
+        # a parameter of the wrong kind that the task did not check itself (e.g. a string index)
+        raise TaskqpError(
+            f"{where} ({type_name}): bad parameter value ({type(err).__name__}: {err}){_signature_hint(factory)}"
+        ) from err
 
 
 def hierarchy_from_dict(
@@ -104,7 +117,16 @@ def hierarchy_from_dict(
             raise TaskqpError(
                 f"{where}: unknown key(s) {sorted(extra)}; valid: task (array of tables) or tasks (inline array)"
             )
-        specs = list(level.get("task", [])) + list(level.get("tasks", []))
+        specs = []
+        for key in ("task", "tasks"):
+            entries = level.get(key, [])
+            if not isinstance(entries, list):
+                raise TaskqpError(
+                    f"{where}: '{key}' must be an array of task tables, got {type(entries).__name__} {entries!r}"
+                )
+            specs += entries
+        if "name" in level and not isinstance(level["name"], str):
+            raise TaskqpError(f"{where}: a level's 'name' must be a string, got {level['name']!r}")
         if not specs:
             raise TaskqpError(f"{where}: a level needs at least one task")
         level_tasks = []
@@ -126,18 +148,41 @@ def hierarchy_from_dict(
     return hierarchy
 
 
-def load_hierarchy(path: str | Path, robot: UVMS) -> Hierarchy:
-    """Read a hierarchy from a TOML file; errors name the file, level (and its line) and key."""
+def resolve_hierarchy_path(path: str | Path) -> Path:
+    """The file ``path`` names: itself, or for a bare file name absent here a bundled file."""
+    if not isinstance(path, (str, Path)):
+        raise TaskqpError(f"a hierarchy path is a str or pathlib.Path, got {type(path).__name__} {path!r}")
     path = Path(path)
-    if not path.is_file():
-        bundled = BUNDLED / path.name
-        if bundled.is_file():
-            path = bundled
-        else:
-            raise TaskqpError(
-                f"hierarchy file not found: {path} (bundled ones: {', '.join(bundled_hierarchies())})"
-            )
-    text = path.read_text()
+    if path.is_file():
+        return path
+    if path.exists():
+        raise TaskqpError(f"hierarchy path {path} is not a file")
+    bundled = BUNDLED / path.name
+    if path.parent == Path(".") and bundled.is_file():
+        return bundled
+    hint = f" (bundled ones: {', '.join(bundled_hierarchies())}"
+    raise TaskqpError(f"hierarchy file not found: {path}{hint}, loaded by bare file name)")
+
+
+def load_hierarchy(path: str | Path, robot: UVMS) -> Hierarchy:
+    """Read a hierarchy from a TOML file; errors name the file, level (and its line) and key.
+
+    Args:
+        path: a TOML file, or the bare name of a bundled one (module docstring).
+        robot: the robot every task is built on.
+
+    Returns:
+        The hierarchy, with the tasks marked ``enabled = false`` disabled.
+    """
+    if not isinstance(robot, UVMS):
+        raise TaskqpError(f"load_hierarchy needs a robots.UVMS as robot, got {type(robot).__name__}")
+    path = resolve_hierarchy_path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise TaskqpError(f"{path}: not UTF-8 text (TOML files are UTF-8): {err}") from err
+    except OSError as err:
+        raise TaskqpError(f"{path}: cannot be read ({err.strerror or err})") from err
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
