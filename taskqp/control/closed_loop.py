@@ -15,14 +15,15 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from robots.actuation.actuators import DirectWrench
+from robots.actuation.actuators import DirectWrench, IdealThrusters
 from robots.errors import TaskqpError
-from robots.validation import as_scalar
+from robots.validation import as_count, as_scalar, as_vector
 from robots.vehicle.parameters import VehicleParameters
 from robots.vehicle.plant import Plant
 from taskqp.control import symbolic as sx
 from taskqp.control.codegen import AUTO, CompiledFunction, compile_function
 from taskqp.control.laws import REFERENCE_SIZE
+from taskqp.control.stability import check_sampled_loop
 
 LOG_SIZE = 25
 BACKENDS = ("compiled", "vm", "numpy")
@@ -68,11 +69,27 @@ class ClosedLoop:
     """One vehicle, one control law, one actuator model, one sample time [s]."""
 
     def __init__(self, vehicle: VehicleParameters, law, actuators=None, dt: float = 0.01) -> None:
+        if not isinstance(vehicle, VehicleParameters):
+            raise TaskqpError(
+                f"vehicle must be a robots.VehicleParameters (e.g. robots.bluerov2_heavy()), got {vehicle!r}"
+            )
+        for method in ("step", "symbolic", "initial_state"):
+            if not callable(getattr(law, method, None)) or not isinstance(
+                getattr(law, "n_states", None), int
+            ):
+                raise TaskqpError(f"law must be a control law (AdaptiveLaw, PID, VelocityPI), got {law!r}")
         self.vehicle = vehicle
         self.law = law
         self.actuators = DirectWrench() if actuators is None else actuators
+        for method in ("command", "wrench", "state_derivative"):
+            if not callable(getattr(self.actuators, method, None)):
+                raise TaskqpError(
+                    f"actuators must be DirectWrench, IdealThrusters or ThrusterDynamics, got {actuators!r}"
+                )
         self.plant = Plant(vehicle, self.actuators)
         self.dt = as_scalar(dt, "dt", positive=True)
+        if isinstance(self.actuators, (DirectWrench, IdealThrusters)):  # static actuators: the check holds
+            check_sampled_loop(vehicle, law, self.dt)
         self.n_plant = self.plant.n_states
         self.n_states = self.n_plant + law.n_states
         self._functions: dict = {}
@@ -176,16 +193,28 @@ class ClosedLoop:
         self, x0, references, currents, *, backend: str = "compiled", chunk: int = 500, cache=None
     ) -> Trajectory:
         """Run len(references) samples from x0. ``currents`` is (3,) or (N, 3) [m/s]."""
-        x0 = np.asarray(x0, dtype=float)
-        if x0.shape != (self.n_states,) or not np.all(np.isfinite(x0)):
-            raise TaskqpError(f"x0 must be a finite vector of length {self.n_states}, got shape {x0.shape}")
-        refs = np.asarray(references, dtype=float)
+        if backend not in BACKENDS:
+            raise TaskqpError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+        chunk = as_count(chunk, "chunk", minimum=1)
+        x0 = as_vector(x0, self.n_states, "x0")
+        try:
+            refs = np.asarray(references, dtype=float)
+        except (TypeError, ValueError) as err:
+            raise TaskqpError(f"references must be a finite (N, {REFERENCE_SIZE}) array of numbers") from err
         if refs.ndim != 2 or refs.shape[1] != REFERENCE_SIZE or not np.all(np.isfinite(refs)):
             raise TaskqpError(
                 f"references must be a finite (N, {REFERENCE_SIZE}) array, got shape {refs.shape}"
             )
         steps = refs.shape[0]
-        cur = np.broadcast_to(np.asarray(currents, dtype=float), (steps, 3))
+        if steps < 1:
+            raise TaskqpError("references must hold at least one row")
+        try:
+            cur = np.broadcast_to(np.asarray(currents, dtype=float), (steps, 3))
+        except (TypeError, ValueError) as err:
+            raise TaskqpError(
+                f"currents must be a (3,) or ({steps}, 3) array of inertial current [m/s], "
+                f"got {np.shape(currents)}"
+            ) from err
         if not np.all(np.isfinite(cur)):
             raise TaskqpError("currents must be finite")
         X = np.empty((steps + 1, self.n_states))

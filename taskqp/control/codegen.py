@@ -93,7 +93,13 @@ def find_compiler() -> str | None:
 def compile_timeout() -> float:
     """Seconds a compilation may take: ``$TASKQP_CC_TIMEOUT`` or :data:`DEFAULT_COMPILE_TIMEOUT`."""
     raw = os.environ.get("TASKQP_CC_TIMEOUT")
-    return DEFAULT_COMPILE_TIMEOUT if not raw else as_scalar(raw, "TASKQP_CC_TIMEOUT", positive=True)
+    if not raw:
+        return DEFAULT_COMPILE_TIMEOUT
+    try:
+        seconds = float(raw)
+    except ValueError:
+        raise TaskqpError(f"TASKQP_CC_TIMEOUT must be a number of seconds > 0, got {raw!r}") from None
+    return as_scalar(seconds, "TASKQP_CC_TIMEOUT", positive=True)
 
 
 def c_source(function: ca.Function) -> str:

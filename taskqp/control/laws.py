@@ -16,7 +16,7 @@ import casadi as ca
 import numpy as np
 
 from robots.errors import TaskqpError
-from robots.validation import as_scalar, as_vector
+from robots.validation import as_flag, as_scalar, as_vector
 from robots.vehicle.hydrodynamics import cross
 from robots.vehicle.model import rotation
 from taskqp.control import symbolic as sx
@@ -62,7 +62,7 @@ def pose_error_sx(p, q, ref):
 
 
 def _gains(values, size: int, name: str, *, positive: bool) -> np.ndarray:
-    g = as_vector(np.atleast_1d(values), None, name)
+    g = as_vector(values, None, name)
     if g.shape[0] not in (1, size):
         raise TaskqpError(f"{name} must be a scalar or have {size} entries, got {g.shape[0]}")
     g = np.broadcast_to(g, (size,)).astype(float)
@@ -99,7 +99,7 @@ class AdaptiveLaw:
             np.full(3, as_scalar(lambda_p, "lambda_p", positive=True)),
             np.full(3, as_scalar(lambda_o, "lambda_o", positive=True)),
         ]
-        self.velocity_only = bool(velocity_only)
+        self.velocity_only = as_flag(velocity_only, "velocity_only")
         self.theta0 = (
             np.zeros(self.regressor.size)
             if theta0 is None

@@ -116,7 +116,7 @@ def regressor(name: str) -> Regressor:
     """``persistent`` (3.18, 9 parameters), ``further_reduced`` (3.22, 6), ``full`` (2.21, 27)."""
     try:
         return REGRESSORS[name]
-    except KeyError:
+    except (KeyError, TypeError):
         raise TaskqpError(f"unknown regressor {name!r}; available: {', '.join(REGRESSORS)}") from None
 
 

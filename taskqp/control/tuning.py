@@ -28,6 +28,8 @@ def adaptive_law(
     """An adaptive law for ``vehicle`` with lambda = bandwidth [rad/s], K_s = 4 bandwidth M_ii and
     adaptation rates k = bandwidth^2 M_ii per axis (per axis: M s^3 + 4 s^2 + 5 s + 1 at
     bandwidth 1, poles -0.25 and -1.9 +- 0.75j). For ``persistent``/``further_reduced`` only."""
+    if not isinstance(vehicle, VehicleParameters):
+        raise TaskqpError(f"adaptive_law needs a robots.VehicleParameters, got {type(vehicle).__name__}")
     w = as_scalar(bandwidth, "bandwidth", positive=True)
     if regressor not in ("persistent", "further_reduced"):
         raise TaskqpError(
