@@ -17,11 +17,18 @@ from taskqp.errors import TaskqpError
 def _trapezoid_constants(duration: float, accel_fraction: float) -> tuple[float, float, float]:
     """(t_a, cruise rate v, acceleration a) of the normalised profile; validates its inputs."""
     duration = as_scalar(duration, "duration", positive=True)
-    if not 0.0 < accel_fraction <= 0.5:
-        raise TaskqpError(f"accel_fraction must be in (0, 0.5], got {accel_fraction}")
+    accel_fraction = check_accel_fraction(accel_fraction)
     ta = accel_fraction * duration
     v = 1.0 / (duration - ta)
     return ta, v, v / ta
+
+
+def check_accel_fraction(accel_fraction: float) -> float:
+    """The fraction of a trapezoidal profile spent accelerating: a number in (0, 0.5]."""
+    value = as_scalar(accel_fraction, "accel_fraction")
+    if not 0.0 < value <= 0.5:
+        raise TaskqpError(f"accel_fraction must be in (0, 0.5], got {accel_fraction}")
+    return value
 
 
 def trapezoidal(t: float, duration: float, accel_fraction: float = 0.2) -> tuple[float, float]:
@@ -31,6 +38,7 @@ def trapezoidal(t: float, duration: float, accel_fraction: float = 0.2) -> tuple
     s = 0 before t = 0 and s = 1 after ``duration``.
     """
     ta, v, a = _trapezoid_constants(duration, accel_fraction)
+    t = as_scalar(t, "t")
     if t <= 0.0:
         return 0.0, 0.0
     if t >= duration:
@@ -48,7 +56,7 @@ def trapezoidal_samples(
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`trapezoidal` at every time of the array ``t`` (for references precomputed in bulk)."""
     ta, v, a = _trapezoid_constants(duration, accel_fraction)
-    t = np.clip(np.asarray(t, dtype=float), 0.0, duration)
+    t = np.clip(as_vector(np.ravel(t), None, "t").reshape(np.shape(t)), 0.0, duration)
     rest = duration - t
     s = np.where(
         t < ta,
@@ -68,8 +76,7 @@ class Segment:
         self.goal = as_vector(goal, self.start.shape[0], "goal")
         self.duration = as_scalar(duration, "duration", positive=True)
         self.t0 = as_scalar(t0, "t0")
-        self.accel_fraction = accel_fraction
-        trapezoidal(0.0, 1.0, accel_fraction)  # validates accel_fraction
+        self.accel_fraction = check_accel_fraction(accel_fraction)
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         s, sdot = trapezoidal(t - self.t0, self.duration, self.accel_fraction)
@@ -125,9 +132,13 @@ class Waypoints:
         dwell: float = 0.0,
         accel_fraction: float = 0.2,
     ) -> None:
-        points = [as_vector(p, None, f"waypoint {i}") for i, p in enumerate(points)]
+        if isinstance(points, (str, bytes)) or not isinstance(points, Sequence | np.ndarray):
+            raise TaskqpError(f"Waypoints needs a sequence of points, got {type(points).__name__}")
         if len(points) < 2:
             raise TaskqpError("Waypoints needs at least two points")
+        first = as_vector(points[0], None, "waypoint 0")
+        points = [as_vector(p, first.shape[0], f"waypoint {i}") for i, p in enumerate(points)]
+        accel_fraction = check_accel_fraction(accel_fraction)
         speed = as_scalar(speed, "speed", positive=True)
         dwell = as_scalar(dwell, "dwell", nonnegative=True)
         self.segments: list[Segment] = []
@@ -156,6 +167,8 @@ class PoseTrajectory:
     orientation; returns ([p, quaternion], [p_dot, omega])."""
 
     def __init__(self, position: Callable, orientation) -> None:
+        if not callable(position):
+            raise TaskqpError(f"position must be a callable t -> (p, p_dot), got {type(position).__name__}")
         self.position = position
         if callable(orientation):
             self.orientation = orientation

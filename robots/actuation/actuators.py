@@ -10,9 +10,17 @@ from __future__ import annotations
 import numpy as np
 
 from robots.actuation.thrusters import Allocator, ThrusterLayout, YoergerThruster
-from robots.validation import as_scalar
+from robots.errors import TaskqpError
+from robots.validation import as_flag, as_scalar
 
 _EMPTY = np.zeros(0)
+
+
+def _check_layout(layout) -> None:
+    if not isinstance(layout, ThrusterLayout):
+        raise TaskqpError(
+            f"layout must be a ThrusterLayout (e.g. robots.bluerov2_heavy_layout()), got {type(layout).__name__}"
+        )
 
 
 class DirectWrench:
@@ -40,6 +48,7 @@ class IdealThrusters:
     n_states = 0
 
     def __init__(self, layout: ThrusterLayout, max_thrust: float, weights=None) -> None:
+        _check_layout(layout)
         self.layout = layout
         self.max_thrust = as_scalar(max_thrust, "max_thrust", positive=True)
         self.allocator = Allocator(layout.tcm, self.max_thrust, weights)
@@ -78,6 +87,9 @@ class ThrusterDynamics:
         current_degradation: bool = True,
         weights=None,
     ) -> None:
+        _check_layout(layout)
+        if not isinstance(thruster, YoergerThruster):
+            raise TaskqpError(f"thruster must be a YoergerThruster (e.g. robots.t200()), got {thruster!r}")
         self.layout = layout
         self.thruster = thruster
         self.k_inf_hat = (
@@ -85,7 +97,7 @@ class ThrusterDynamics:
             if k_inf_hat is None
             else as_scalar(k_inf_hat, "k_inf_hat", positive=True)
         )
-        self.current_degradation = bool(current_degradation)
+        self.current_degradation = as_flag(current_degradation, "current_degradation")
         self.allocator = Allocator(layout.tcm, thruster.max_thrust, weights)
         self.n_states = layout.count
         self.n_inputs = layout.count

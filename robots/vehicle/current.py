@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from robots.validation import as_scalar, as_vector
+from robots.validation import as_count, as_scalar, as_vector
 
 
 @dataclass(frozen=True, eq=False)
@@ -29,10 +29,12 @@ class OceanCurrent:
         object.__setattr__(self, "mean", as_vector(self.mean, 3, "current mean"))
         object.__setattr__(self, "mu", as_scalar(self.mu, "current mu", positive=True))
         object.__setattr__(self, "sigma", as_scalar(self.sigma, "current sigma", nonnegative=True))
+        object.__setattr__(self, "seed", as_count(self.seed, "current seed"))
 
     def sample(self, steps: int, dt: float) -> np.ndarray:
         """(steps, 3) current velocities at t = 0, dt, ..., (steps - 1) dt [m/s]."""
         dt = as_scalar(dt, "dt", positive=True)
+        steps = as_count(steps, "steps")
         series = np.tile(self.mean, (steps, 1))
         if self.sigma == 0.0 or steps == 0:
             return series

@@ -195,5 +195,5 @@ def vehicle_preset(name: str) -> VehicleParameters:
     """A preset by name: ``bluerov2_heavy`` (default), ``rexrov``, ``girona500``."""
     try:
         return PRESETS[name]()
-    except KeyError:
+    except (KeyError, TypeError):
         raise TaskqpError(f"unknown vehicle {name!r}; available: {', '.join(PRESETS)}") from None

@@ -6,7 +6,7 @@ import numpy as np
 
 from robots.errors import TaskqpError
 from robots.rotations import rpy_to_quaternion
-from robots.validation import as_unit_quaternion, as_vector
+from robots.validation import as_scalar, as_unit_quaternion, as_vector
 from robots.vehicle.model import (
     QUATERNION,
     RIGID_STATE_SIZE,
@@ -24,6 +24,15 @@ class Plant:
     (wrench, thrusts or voltages), held over the step; current nu_c^I [m/s] held too."""
 
     def __init__(self, vehicle: VehicleParameters, actuators) -> None:
+        if not isinstance(vehicle, VehicleParameters):
+            raise TaskqpError(f"Plant needs a VehicleParameters, got {type(vehicle).__name__}")
+        for method in ("wrench", "state_derivative"):
+            if not callable(getattr(actuators, method, None)) or not isinstance(
+                getattr(actuators, "n_states", None), int
+            ):
+                raise TaskqpError(
+                    f"actuators must be DirectWrench, IdealThrusters or ThrusterDynamics, got {actuators!r}"
+                )
         self.vehicle = vehicle
         self.model = VehicleModel(vehicle)
         self.actuators = actuators
@@ -77,7 +86,13 @@ class Plant:
     def step(self, x: np.ndarray, u: np.ndarray, current_I: np.ndarray, dt: float) -> np.ndarray:
         """x after dt [s] by RK4 on [eta1, Q, nu, actuator states] (quaternion renormalised).
 
-        Raises TaskqpError when the result is not finite (bad x, u or current, or a step too long)."""
+        Raises TaskqpError on a wrong-length or non-finite x, u or current, dt <= 0, or a result
+        that is not finite (a step too long)."""
+        x = as_vector(x, self.n_states, "x")
+        n_inputs = getattr(self.actuators, "n_inputs", None)
+        u = as_vector(u, n_inputs, "u (actuator input)")
+        current_I = as_vector(current_I, 3, "current_I")
+        dt = as_scalar(dt, "dt", positive=True)
         x_next = rk4_step(lambda y: self.derivative(y, u, current_I), x, dt)
         if not np.all(np.isfinite(x_next)):
             raise TaskqpError(
