@@ -15,7 +15,10 @@ def _refuse_text_and_flags(value, name: str, what: str) -> None:
     if isinstance(value, (str, bytes, bool, np.bool_)):
         raise TaskqpError(f"{name} must be {what}, got {type(value).__name__} {value!r}")
     if isinstance(value, (list, tuple, np.ndarray)):
-        kind = np.asarray(value).dtype.kind
+        try:
+            kind = np.asarray(value).dtype.kind
+        except (TypeError, ValueError):  # ragged: np.asarray below reports it
+            return
         if kind in "USb":
             raise TaskqpError(f"{name} must be {what}, got {value!r}")
 

@@ -57,6 +57,16 @@ def _signature_hint(factory) -> str:
     return f"; its parameters: {', '.join(params)}"
 
 
+def _wants_number(parameter: inspect.Parameter) -> bool:
+    """Whether a factory parameter takes numbers (so a TOML string there is a mistake)."""
+    annotation = parameter.annotation
+    if annotation is not inspect.Parameter.empty:
+        text = annotation if isinstance(annotation, str) else getattr(annotation, "__name__", str(annotation))
+        return "str" not in text and any(word in text for word in ("float", "int"))
+    default = parameter.default
+    return isinstance(default, (int, float, list, tuple)) and not isinstance(default, bool)
+
+
 def _build(spec: dict, robot: UVMS, where: str, library: dict):
     if not isinstance(spec, dict) or "type" not in spec:
         raise TaskqpError(f"{where}: expected a table with a 'type' key, got {spec!r}")
@@ -81,7 +91,12 @@ def _build(spec: dict, robot: UVMS, where: str, library: dict):
         parameters = inspect.signature(factory).parameters
         takes_robot = next(iter(parameters), None) == "robot"
     except (TypeError, ValueError):
-        takes_robot = True
+        parameters, takes_robot = {}, True
+    for key, value in kwargs.items():
+        if isinstance(value, str) and key in parameters and _wants_number(parameters[key]):
+            raise TaskqpError(
+                f"{where} ({type_name}): {key} must be a number (or numbers), got the string {value!r}"
+            )
     try:
         return factory(robot, **kwargs) if takes_robot else factory(**kwargs)
     except TaskqpError as err:
