@@ -52,6 +52,7 @@ DEFAULT_COMPILE_TIMEOUT = 120.0
 #: Relative agreement required between a freshly loaded library and the virtual machine.
 SELF_CHECK_TOLERANCE = 1e-9
 SIDECAR_FORMAT = 1
+CASADI_VERSION = str(getattr(ca, "__version__", "unknown"))
 
 
 @dataclass(frozen=True)
@@ -142,7 +143,7 @@ def compile_function(
     timeout = compile_timeout() if timeout is None else as_scalar(timeout, "timeout", positive=True)
     source = c_source(function)
     cc = find_compiler() if compiler == AUTO else compiler
-    digest = hashlib.sha256("\n".join((source, ca.__version__, cc or "vm", *FLAGS)).encode()).hexdigest()[:20]
+    digest = hashlib.sha256("\n".join((source, CASADI_VERSION, cc or "vm", *FLAGS)).encode()).hexdigest()[:20]
     if cc is None:
         if compiler == AUTO:
             log.warning("no C compiler found: %s runs on the CasADi virtual machine", function.name())
@@ -255,7 +256,7 @@ def _build(source: str, library: Path, cc: str, digest: str, timeout: float) -> 
             raise CompileError("the compiler reported success but wrote no library")
         content_hash = file_sha256(built)
         os.replace(built, library)
-    record = {"format": SIDECAR_FORMAT, "digest": digest, "sha256": content_hash, "casadi": ca.__version__}
+    record = {"format": SIDECAR_FORMAT, "digest": digest, "sha256": content_hash, "casadi": CASADI_VERSION}
     _atomic_write(sidecar, (json.dumps(record, indent=1) + "\n").encode())
     log.info("compiled %s", library)
 
@@ -271,8 +272,8 @@ def _self_check(reference: ca.Function, loaded: ca.Function) -> None:
             raise CompileError(f"input {i} of the loaded library has another shape")
         inputs.append(0.1 * rng.standard_normal(reference.size_in(i)))
     expected, actual = reference.call(inputs), loaded.call(inputs)
-    for want, got in zip(expected, actual):
-        want, got = np.asarray(want, dtype=float), np.asarray(got, dtype=float)
+    for want_dm, got_dm in zip(expected, actual):
+        want, got = np.asarray(want_dm, dtype=float), np.asarray(got_dm, dtype=float)
         scale = max(1.0, float(np.nanmax(np.abs(want), initial=0.0)))
         if want.shape != got.shape or not np.allclose(
             got, want, rtol=0.0, atol=SELF_CHECK_TOLERANCE * scale, equal_nan=True

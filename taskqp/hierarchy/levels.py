@@ -146,7 +146,11 @@ class Hierarchy:
     # ------------------------------------------------------------------ queries
     @property
     def robot(self) -> UVMS:
-        return self._levels[0][0].robot if self._levels else self._robot
+        if self._levels:
+            return self._levels[0][0].robot
+        if self._robot is None:
+            raise TaskqpError("this hierarchy holds no task, so no robot")
+        return self._robot
 
     @property
     def levels(self) -> list[list[Task]]:

@@ -28,6 +28,7 @@ from __future__ import annotations
 import inspect
 import re
 import tomllib
+from collections.abc import Mapping
 from pathlib import Path
 
 import tasks as task_library
@@ -87,6 +88,7 @@ def _build(spec: dict, robot: UVMS, where: str, library: dict):
             if isinstance(value, dict) and "type" in value
             else value
         )
+    parameters: Mapping[str, inspect.Parameter]
     try:
         parameters = inspect.signature(factory).parameters
         takes_robot = next(iter(parameters), None) == "robot"

@@ -33,7 +33,7 @@ from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from multiprocessing.connection import wait
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, BinaryIO, TypeVar, cast
 
 import numpy as np
 
@@ -118,7 +118,7 @@ class Journal:
         self.path = Path(path)
         self.fingerprint, self.total, self.label = fingerprint, total, label
         self.records: dict[int, dict] = {}
-        self._handle = None
+        self._handle: BinaryIO | None = None
 
     def open(self) -> Journal:
         """Lock the file, read what a previous run recorded (checking it is this campaign's),
@@ -235,10 +235,9 @@ def run_campaign(
     encode = encode or (lambda result: result)
     decode = decode or (lambda value: value)
     report = progress or (lambda done, total, text: None)
-    if scheduler is None:
-        workers = (os.cpu_count() or 1) if workers is None else int(workers)
-        if workers < 1:
-            raise TaskqpError(f"workers must be >= 1, got {workers}")
+    pool_size = (os.cpu_count() or 1) if workers is None else int(workers)
+    if scheduler is None and pool_size < 1:
+        raise TaskqpError(f"workers must be >= 1, got {pool_size}")
     book = Journal(journal, _fingerprint(items, label), len(items), label) if journal is not None else None
     results: dict[int, Any] = {}
     failures: dict[int, SceneFailure] = {}
@@ -269,10 +268,10 @@ def run_campaign(
         if todo:
             if scheduler is not None:
                 _on_dask(function, todo, scheduler, finished, connect_timeout)
-            elif workers == 1 or len(todo) == 1:
+            elif pool_size == 1 or len(todo) == 1:
                 _in_process(function, todo, finished)
             else:
-                _on_pool(function, todo, min(workers, len(todo)), finished)
+                _on_pool(function, todo, min(pool_size, len(todo)), finished)
     except KeyboardInterrupt:
         raise CampaignInterrupted(len(results) + len(failures), total, book.path if book else None) from None
     finally:
@@ -376,7 +375,7 @@ def _on_pool(function: Callable, todo: list, size: int, finished: Callable) -> N
         while any(job is not None for _, job in pool.workers.values()):
             sentinels = {process.sentinel: conn for conn, (process, _) in pool.workers.items()}
             ready = wait([*pool.workers, *sentinels], timeout=POLL_S)
-            for connection in [r for r in ready if r in pool.workers]:
+            for connection in [cast(Any, r) for r in ready if r in pool.workers]:
                 try:
                     index, ok, value, elapsed = connection.recv()
                 except (EOFError, OSError):

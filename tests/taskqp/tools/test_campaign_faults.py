@@ -105,3 +105,16 @@ def test_sigint_stops_a_running_campaign_and_keeps_what_finished(tmp_path):
             break
         time.sleep(0.1)
     assert not leftover.strip(), f"processes left running: {leftover}"
+
+
+def test_dask_records_a_raising_scene_and_keeps_the_others(tmp_path):
+    """On a Dask cluster a scene that raises is a recorded failure; the others return."""
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        results = run_campaign(
+            faulty, [1, 2, 3, 4], scheduler=cluster.scheduler_address, journal=tmp_path / "scenes.jsonl"
+        )
+    assert list(results) == [1, 4, 16] and [f.index for f in results.failures] == [2]
+    assert "scene three is broken" in results.failures[0].traceback
