@@ -31,6 +31,23 @@ def ee(name: str = "ee") -> tasks.EndEffectorPosition:
     return tasks.EndEffectorPosition(ROBOT, [0.3, 0.0, 0.5], name=name)
 
 
+def vehicle(**changes) -> robots.VehicleParameters:
+    """A small valid vehicle with some fields changed."""
+    fields = {
+        "name": "v",
+        "source": "test",
+        "mass": 10.0,
+        "inertia": np.ones(3),
+        "r_g": np.zeros(3),
+        "r_b": np.zeros(3),
+        "volume": 0.01,
+        "added_mass": np.zeros((6, 6)),
+        "linear_damping": np.ones(6),
+        "quadratic_damping": np.zeros(6),
+    }
+    return robots.VehicleParameters(**{**fields, **changes})
+
+
 def two_levels() -> Hierarchy:
     return Hierarchy([ee("a"), ee("b")])
 
@@ -126,52 +143,16 @@ API_CASES = [
     ("current-dt", lambda: robots.OceanCurrent().sample(3, -0.1), r"dt must be > 0"),
     (
         "vehicle-negative-damping",
-        lambda: robots.VehicleParameters(
-            "v",
-            "test",
-            10.0,
-            np.ones(3),
-            np.zeros(3),
-            np.zeros(3),
-            0.01,
-            np.zeros((6, 6)),
-            -np.ones(6),
-            np.zeros(6),
-        ),
-        r"linear_damping must be >= 0",
+        lambda: vehicle(linear_damping=-np.ones(6)),
+        r"v.linear_damping must be >= 0",
     ),
-    (
-        "vehicle-mass-string",
-        lambda: robots.VehicleParameters(
-            "v",
-            "test",
-            "10",
-            np.ones(3),
-            np.zeros(3),
-            np.zeros(3),
-            0.01,
-            np.zeros((6, 6)),
-            np.ones(6),
-            np.zeros(6),
-        ),
-        r"v.mass must be a number",
-    ),
+    ("vehicle-mass-string", lambda: vehicle(mass="10"), r"v.mass must be a number"),
     (
         "vehicle-added-mass-shape",
-        lambda: robots.VehicleParameters(
-            "v",
-            "test",
-            10.0,
-            np.ones(3),
-            np.zeros(3),
-            np.zeros(3),
-            0.01,
-            np.zeros((5, 5)),
-            np.ones(6),
-            np.zeros(6),
-        ),
+        lambda: vehicle(added_mass=np.zeros((5, 5))),
         r"added_mass must have shape \(6, 6\)",
     ),
+    ("vehicle-inertia-nan", lambda: vehicle(inertia=[1.0, np.nan, 1.0]), r"v.inertia must be finite"),
     # robots.actuation
     (
         "layout-directions-count",

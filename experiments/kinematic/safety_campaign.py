@@ -34,14 +34,11 @@ import numpy as np
 
 import tasks
 from experiments.kinematic.solver_scenes import (
-    ACTIVATION_MARGIN,
-    CLEARANCE,
     EE_GAIN,
-    MINIMUM_ALTITUDE,
-    OBSTACLE_ACTIVATION_MARGIN,
-    WATCHED_FRAMES,
+    joint_limit_tasks,
     make_robot,
     make_scene,
+    obstacle_tasks,
     start_state,
 )
 from experiments.plotting import new_figure, save
@@ -125,29 +122,10 @@ def build_safety_hierarchy(index: int, seed: int):
     rng = np.random.default_rng([seed, index, 1])
     robot = make_robot(scene.robot)
     start = start_state(scene, robot)
-    safety = [
-        tasks.JointLimit(
-            robot,
-            j,
-            s_lo,
-            s_hi,
-            activation_margin=ACTIVATION_MARGIN,
-            lower_physical=p_lo,
-            upper_physical=p_hi,
-        )
-        for j, ((p_lo, p_hi), (s_lo, s_hi)) in enumerate(zip(scene.physical, scene.safety))
-    ]
+    safety = joint_limit_tasks(scene, robot)
     if robot.floating:
-        safety.append(tasks.MinimumAltitude(robot, tasks.FlatSeabed(scene.seabed_depth), MINIMUM_ALTITUDE))
         safety += _rpy_limits(robot, scene.rpy0, rng)
-    for k, (centre, radius) in enumerate(scene.obstacles):
-        obstacle = tasks.Obstacle(centre, radius, name=f"obstacle{k}")
-        safety += [
-            tasks.ObstacleDistance(
-                robot, obstacle, frame, minimum=CLEARANCE, activation_margin=OBSTACLE_ACTIVATION_MARGIN
-            )
-            for frame in WATCHED_FRAMES
-        ]
+    safety += obstacle_tasks(scene, robot)
     safety += _walls(robot, start, rng)
     order = rng.permutation(len(safety))
     n_levels = int(rng.integers(1, min(3, len(safety)) + 1))

@@ -171,26 +171,27 @@ def start_state(scene: Scene, robot: robots.UVMS):
     return _state(robot, scene.q0, scene.position0, scene.rpy0)
 
 
-def build_hierarchy(scene: Scene, robot: robots.UVMS) -> Hierarchy:
-    """The scene's hierarchy (module docstring), fresh tasks on ``robot``."""
-    safety_level: list = []
-    for j, ((p_lo, p_hi), (s_lo, s_hi)) in enumerate(zip(scene.physical, scene.safety)):
-        safety_level.append(
-            tasks.JointLimit(
-                robot,
-                j,
-                s_lo,
-                s_hi,
-                activation_margin=ACTIVATION_MARGIN,
-                lower_physical=p_lo,
-                upper_physical=p_hi,
-            )
+def joint_limit_tasks(scene: Scene, robot: robots.UVMS) -> list:
+    """The scene's joint limits (safety and physical thresholds), plus the vehicle's minimum altitude."""
+    limits: list = [
+        tasks.JointLimit(
+            robot,
+            j,
+            s_lo,
+            s_hi,
+            activation_margin=ACTIVATION_MARGIN,
+            lower_physical=p_lo,
+            upper_physical=p_hi,
         )
+        for j, ((p_lo, p_hi), (s_lo, s_hi)) in enumerate(zip(scene.physical, scene.safety))
+    ]
     if robot.floating:
-        safety_level.append(
-            tasks.MinimumAltitude(robot, tasks.FlatSeabed(scene.seabed_depth), MINIMUM_ALTITUDE)
-        )
-    levels = [safety_level]
+        limits.append(tasks.MinimumAltitude(robot, tasks.FlatSeabed(scene.seabed_depth), MINIMUM_ALTITUDE))
+    return limits
+
+
+def obstacle_tasks(scene: Scene, robot: robots.UVMS) -> list:
+    """Distances of the watched frames from each of the scene's obstacles."""
     distances = []
     for k, (centre, radius) in enumerate(scene.obstacles):
         obstacle = tasks.Obstacle(centre, radius, name=f"obstacle{k}")
@@ -200,6 +201,13 @@ def build_hierarchy(scene: Scene, robot: robots.UVMS) -> Hierarchy:
                     robot, obstacle, frame, minimum=CLEARANCE, activation_margin=OBSTACLE_ACTIVATION_MARGIN
                 )
             )
+    return distances
+
+
+def build_hierarchy(scene: Scene, robot: robots.UVMS) -> Hierarchy:
+    """The scene's hierarchy (module docstring), fresh tasks on ``robot``."""
+    levels: list = [joint_limit_tasks(scene, robot)]
+    distances = obstacle_tasks(scene, robot)
     if distances:
         levels.append(distances)
     levels.append(
@@ -212,4 +220,12 @@ def build_hierarchy(scene: Scene, robot: robots.UVMS) -> Hierarchy:
     return Hierarchy(levels)
 
 
-__all__ = ["Scene", "build_hierarchy", "make_robot", "make_scene", "start_state"]
+__all__ = [
+    "Scene",
+    "build_hierarchy",
+    "joint_limit_tasks",
+    "make_robot",
+    "make_scene",
+    "obstacle_tasks",
+    "start_state",
+]
