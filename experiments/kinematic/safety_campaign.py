@@ -23,7 +23,8 @@ beyond its depth at the start), a safety-threshold deepening (the depth past a s
 growing by more than DEPTH_TOL beyond its start), NaN/inf in the command or state, an exception,
 and commands above a velocity limit (by more than VELOCITY_TOL, relative). Scenes run on the
 local process pool by default, on a Dask cluster with ``--scheduler``; every finished scene is
-journalled, so an interrupted campaign resumes on the same command.
+journalled, so an interrupted campaign resumes on the same command, and a larger campaign
+(``--scenes 10000`` after the default 1000) reuses the scenes already done.
 """
 
 from __future__ import annotations
@@ -270,7 +271,7 @@ def run(ctx: RunContext) -> dict:
         scheduler=options["scheduler"] or None,
         progress=ctx.progress,
         label="safety-campaign",
-        journal=ctx.journal(),
+        journal=ctx.journal(shared_by=("scenes",)),  # scene i depends on (seed, i) only
     )
     summary = tally(results, SOLVERS)
     table = _table(summary)

@@ -43,7 +43,7 @@ Item = TypeVar("Item")
 Result = TypeVar("Result")
 Progress = Callable[[int, int, str], None]
 
-JOURNAL_FORMAT = 1
+JOURNAL_FORMAT = 2
 #: Seconds between checks of the workers while waiting (bounds the reaction to Ctrl-C).
 POLL_S = 0.2
 
@@ -112,11 +112,13 @@ def to_json(value: Any) -> Any:
 
 # ---------------------------------------------------------------------------------- journal
 class Journal:
-    """An append-only JSONL record of a campaign: a header, then one line per finished scene."""
+    """An append-only JSONL record of a campaign: a header naming the campaign, then one line per
+    finished scene, carrying the scene's index and the key (hash) of its item. A record counts
+    only for the item it was made from, so a campaign grown to more scenes reuses the ones done."""
 
-    def __init__(self, path: Path | str, fingerprint: str, total: int, label: str) -> None:
+    def __init__(self, path: Path | str, label: str, keys: Sequence[str]) -> None:
         self.path = Path(path)
-        self.fingerprint, self.total, self.label = fingerprint, total, label
+        self.label, self.keys = label, list(keys)
         self.records: dict[int, dict] = {}
         self._handle: BinaryIO | None = None
 
@@ -142,8 +144,7 @@ class Journal:
             raise
         self._handle = handle
         if not data:
-            header = {"journal": JOURNAL_FORMAT, "campaign": self.label, "items": self.total}
-            self._write({**header, "fingerprint": self.fingerprint})
+            self._write({"journal": JOURNAL_FORMAT, "campaign": self.label, "items": len(self.keys)})
         return self
 
     def _parse(self, data: bytes) -> None:
@@ -154,16 +155,21 @@ class Journal:
             header = json.loads(lines[0])
         except ValueError:
             header = {}
-        if header.get("journal") != JOURNAL_FORMAT or header.get("fingerprint") != self.fingerprint:
+        if header.get("journal") != JOURNAL_FORMAT or header.get("campaign") != self.label:
             raise TaskqpError(
-                f"{self.path} is the journal of another campaign (other scenes or options); "
-                "delete it or give another journal path"
+                f"{self.path} is the journal of another campaign ({header.get('campaign')!r}, not "
+                f"{self.label!r}); delete it or give another journal path"
             )
         for line in lines[1:]:
             with contextlib.suppress(ValueError):
                 record = json.loads(line)
-                if isinstance(record, dict) and isinstance(record.get("index"), int):
-                    self.records[record["index"]] = record
+                index = record.get("index") if isinstance(record, dict) else None
+                if (
+                    isinstance(index, int)
+                    and 0 <= index < len(self.keys)
+                    and record.get("key") == self.keys[index]
+                ):
+                    self.records[index] = record
 
     def _write(self, record: dict) -> None:
         if self._handle is None:
@@ -172,6 +178,7 @@ class Journal:
         self._handle.flush()
 
     def add(self, record: dict) -> None:
+        record = {**record, "key": self.keys[record["index"]]}
         self.records[record["index"]] = record
         if self._handle is not None:
             self._write(record)
@@ -184,8 +191,9 @@ class Journal:
             self._handle = None
 
 
-def _fingerprint(items: Sequence, label: str) -> str:
-    return hashlib.sha256(repr((label, [repr(item) for item in items])).encode()).hexdigest()[:24]
+def item_key(item: Any) -> str:
+    """The journal key of an item: a hash of its repr (dataclasses and tuples of numbers repr exactly)."""
+    return hashlib.sha256(repr(item).encode()).hexdigest()[:16]
 
 
 def _ok_record(index: int, result: Any, elapsed: float, encode: Callable) -> dict:
@@ -221,7 +229,8 @@ def run_campaign(
         label: the campaign's name in progress reports and in the journal.
         connect_timeout: [s] bound on the wait for the Dask scheduler.
         journal: JSONL file: finished scenes are appended as they finish; scenes found there
-            from an earlier run of the same campaign are not run again.
+            from an earlier run of the same campaign (same label, same item at the same index)
+            are not run again.
         encode, decode: a result to a JSON-compatible value and back (default: identity; the
             journal stores :func:`to_json` of the encoded value).
 
@@ -238,7 +247,7 @@ def run_campaign(
     pool_size = (os.cpu_count() or 1) if workers is None else int(workers)
     if scheduler is None and pool_size < 1:
         raise TaskqpError(f"workers must be >= 1, got {pool_size}")
-    book = Journal(journal, _fingerprint(items, label), len(items), label) if journal is not None else None
+    book = Journal(journal, label, [item_key(item) for item in items]) if journal is not None else None
     results: dict[int, Any] = {}
     failures: dict[int, SceneFailure] = {}
     if book is not None:

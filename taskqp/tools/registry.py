@@ -72,12 +72,15 @@ class RunContext:
     #: the journals handed out by :meth:`journal` (the CLI moves them into the run's folder)
     journals: list[Path] = field(default_factory=list)
 
-    def journal(self, name: str = "scenes") -> Path | None:
+    def journal(self, name: str = "scenes", *, shared_by: tuple[str, ...] = ()) -> Path | None:
         """The JSONL journal of this run's campaign ``name`` (None when the run keeps none):
-        one file per experiment and options (``workers``/``scheduler`` aside)."""
+        one file per experiment and options (``workers``/``scheduler`` aside). Options in
+        ``shared_by`` (e.g. ``("scenes",)`` when scene i does not depend on how many there are)
+        share one journal, so a larger campaign reuses the scenes a smaller one finished."""
         if self.journal_dir is None:
             return None
-        relevant = {k: v for k, v in sorted(self.options.items()) if k not in EXECUTION_OPTIONS}
+        ignored = EXECUTION_OPTIONS | set(shared_by)
+        relevant = {k: v for k, v in sorted(self.options.items()) if k not in ignored}
         key = hashlib.sha256(json.dumps(relevant, default=str).encode()).hexdigest()[:12]
         path = self.journal_dir / f"{self.experiment}-{name}-{key}.jsonl"
         if path not in self.journals:

@@ -32,7 +32,7 @@ def test_raising_exiting_and_segfaulting_scenes_cost_only_themselves(tmp_path):
     assert "scene three is broken" in failure[3].traceback and failure[5].exit_code == 7
     assert "SIGSEGV" in failure[7].error
     lines = [json.loads(line) for line in journal.read_text().splitlines()]
-    assert lines[0]["journal"] == 1 and len(lines) == 11
+    assert lines[0]["journal"] == 2 and len(lines) == 11
     assert sum(r.get("status") == "failed" for r in lines) == 3
     assert results.failure_summary()["count"] == 3
 
@@ -59,11 +59,21 @@ def test_a_campaign_resumes_from_its_journal(tmp_path):
 
 
 def test_a_journal_of_another_campaign_is_refused(tmp_path):
-    """Resuming from a journal written for other scenes raises instead of mixing campaigns."""
+    """Resuming from a journal written by another campaign raises instead of mixing campaigns."""
+    journal = tmp_path / "scenes.jsonl"
+    run_campaign(square, range(3), workers=1, journal=journal, label="one")
+    with pytest.raises(TaskqpError, match="journal of another campaign"):
+        run_campaign(square, range(3), workers=1, journal=journal, label="two")
+
+
+def test_a_grown_campaign_reuses_only_matching_scenes(tmp_path):
+    """Five scenes after three reuse the three; a changed item at an index is run again."""
     journal = tmp_path / "scenes.jsonl"
     run_campaign(square, range(3), workers=1, journal=journal)
-    with pytest.raises(TaskqpError, match="journal of another campaign"):
-        run_campaign(square, range(5), workers=1, journal=journal)
+    grown = run_campaign(square, range(5), workers=1, journal=journal)
+    assert list(grown) == [0, 1, 4, 9, 16] and grown.resumed == 3
+    changed = run_campaign(square, [0, 1, 7, 3, 4], workers=1, journal=journal)
+    assert list(changed) == [0, 1, 49, 9, 16] and changed.resumed == 4
 
 
 def test_sigint_stops_a_running_campaign_and_keeps_what_finished(tmp_path):
