@@ -477,8 +477,8 @@ CLI_CASES = [
     (["run", "safety-campaign", "--workers", "-2"], r"--workers must be >= 0"),
     (["run", "no-such-experiment"], r"unknown experiment 'no-such-experiment'; available: "),
     (["bench", "no-such-bench"], r"unknown benchmark 'no-such-bench'; available: "),
-    (["bench", "--repeat", "0"], r"argument --repeat: must be >= 1, got 0"),
-    (["bench", "--repeat", "ten"], r"argument --repeat: invalid positive_int value"),
+    (["bench", "--repeat", "0"], r"--repeat must be >= 1, got 0"),
+    (["bench", "--repeat", "ten"], r"argument --repeat: invalid int value: 'ten'"),
     (["frobnicate"], r"argument command: invalid choice: 'frobnicate'"),
 ]
 

@@ -153,6 +153,8 @@ def format_table(rows: list[dict]) -> str:
 
 
 def _cmd_bench(args) -> int:
+    if args.repeat < 1:
+        raise TaskqpError(f"--repeat must be >= 1, got {args.repeat}")
     table = registry.benchmarks()
     names = args.names or list(table)
     for name in names:
@@ -161,13 +163,6 @@ def _cmd_bench(args) -> int:
         print(format_table(bench.run(args.repeat)))
         print()
     return 0
-
-
-def positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -181,9 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("experiment")
     bench = sub.add_parser("bench", help="run timing benchmarks and print a table")
     bench.add_argument("names", nargs="*", help="benchmarks to run (default: all)")
-    bench.add_argument(
-        "--repeat", type=positive_int, default=2000, help="timed repeats per case (default: 2000)"
-    )
+    bench.add_argument("--repeat", type=int, default=2000, help="timed repeats per case (default: 2000)")
     return parser
 
 
