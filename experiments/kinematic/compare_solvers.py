@@ -283,6 +283,7 @@ def run(ctx: RunContext) -> dict:
         scheduler=options["scheduler"] or None,
         progress=ctx.progress,
         label="compare-solvers",
+        journal=ctx.journal(),
     )
     summary = _aggregate(results, solvers)
     _figures(results, solvers, ctx.out_dir)
@@ -298,6 +299,7 @@ def run(ctx: RunContext) -> dict:
     return {
         "scenes": scenes,
         "robot": arm,
+        "failed_scenes": results.failure_summary(),
         "seed": options["seed"],
         "duration_s": duration,
         "dt_s": dt,
