@@ -55,6 +55,8 @@ class UVMS:
         }
         self._oMf = self.data.oMf  # keep the container: indexing it is cheaper than data.oMf[...]
         self._cached_state: State | None = None
+        #: (state, frame, dw/dq) of the last manipulability gradient: a task asks twice per step
+        self._cached_gradient: tuple[State, str, np.ndarray] | None = None
 
     @classmethod
     def fixed_base(cls, arm: Arm, mount: pin.SE3 | None = None) -> UVMS:
@@ -402,14 +404,22 @@ class UVMS:
         Returns:
             dw/dq (n,) [w per rad].
         """
+        cached = self._cached_gradient
+        if cached is not None and cached[0] is state and cached[1] == frame:
+            return cached[2].copy()
         jacobian = self.arm_jacobian(state, frame)
         hessian = self.arm_jacobian_derivative(state, frame)
         U, s, Vt = np.linalg.svd(jacobian, full_matrices=False)
         r = s.shape[0]
-        others = np.array([np.prod(np.delete(s, j)) for j in range(r)])
+        # others[j] = prod_{l != j} s_l, from prefix and suffix products (no division by s_j = 0)
+        prefix = np.concatenate(([1.0], np.cumprod(s[: r - 1])))
+        suffix = np.concatenate((np.cumprod(s[:0:-1])[::-1], [1.0]))
+        others = prefix * suffix
         # d s_j / d q_k = u_j^T (dJ/dq_k) v_j
         ds = np.einsum("aj,kab,jb->kj", U, hessian, Vt)
-        return ds @ others
+        gradient = ds @ others
+        self._cached_gradient = (state, frame, gradient)
+        return gradient.copy()
 
     def arm_jacobian_derivative(self, state: State, frame: str = "ee") -> np.ndarray:
         """H[k] = d J_arm / d q_k for the world-aligned arm Jacobian of a frame.
@@ -431,12 +441,23 @@ class UVMS:
         V, W = J_world[:3].T, J_world[3:].T
         p = self._oMf[frame_id].translation
         n = V.shape[0]
-        Jp = V + np.cross(W, p)
+        Jp = V + _cross(W, p)
         before = np.tril(np.ones((n, n)), -1).T[:, :, None]  # before[k, i] = k < i
-        dW = before * np.cross(W[:, None, :], W[None, :, :])
-        dV = before * (np.cross(W[:, None, :], V[None, :, :]) + np.cross(V[:, None, :], W[None, :, :]))
-        dJp = dV + np.cross(dW, p) + np.cross(W[None, :, :], Jp[:, None, :])
+        dW = before * _cross(W[:, None, :], W[None, :, :])
+        dV = before * (_cross(W[:, None, :], V[None, :, :]) + _cross(V[:, None, :], W[None, :, :]))
+        dJp = dV + _cross(dW, p) + _cross(W[None, :, :], Jp[:, None, :])
         return np.concatenate((dJp, dW), axis=2).transpose(0, 2, 1)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b over the last axis, broadcast (np.cross's per-call overhead dominates these small arrays)."""
+    a1, a2, a3 = a[..., 0], a[..., 1], a[..., 2]
+    b1, b2, b3 = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a2 * b3 - a3 * b2
+    out[..., 1] = a3 * b1 - a1 * b3
+    out[..., 2] = a1 * b2 - a2 * b1
+    return out
 
 
 def _as_se3(mount) -> pin.SE3:

@@ -16,7 +16,7 @@ import tasks
 from robots.validation import as_count, as_flag, as_matrix, as_scalar, as_unit_quaternion, as_vector
 from taskqp import Hierarchy, TaskqpError, load_hierarchy, trajectories
 from taskqp.control import PID, AdaptiveLaw, ClosedLoop, VelocityPI, compile_function
-from taskqp.control.references import Segment, pose_references
+from taskqp.control.references import PoseSegment, pose_references
 from taskqp.control.tuning import adaptive_law
 from taskqp.tools import cli
 from taskqp.tools.campaign import run_campaign
@@ -62,7 +62,7 @@ def simulate_loop(**changes):
     loop = ClosedLoop(robots.girona500(), VelocityPI(K_P=100.0, K_I=0.0))
     args = {
         "x0": loop.initial_state(),
-        "references": pose_references([Segment(0.05)], 0.01),
+        "references": pose_references([PoseSegment(0.05)], 0.01),
         "currents": np.zeros(3),
         "backend": "numpy",
         **changes,
@@ -377,10 +377,10 @@ API_CASES = [
         r"adaptive_law needs a robots.VehicleParameters",
     ),
     ("tuning-bandwidth", lambda: adaptive_law(VEHICLE, bandwidth=-1.0), r"bandwidth must be > 0"),
-    ("references-dt", lambda: pose_references([Segment(1.0)], -0.01), r"dt must be > 0"),
+    ("references-dt", lambda: pose_references([PoseSegment(1.0)], -0.01), r"dt must be > 0"),
     (
         "references-duration",
-        lambda: pose_references([Segment(-1.0)], 0.01),
+        lambda: pose_references([PoseSegment(-1.0)], 0.01),
         r"segment 0 duration must be > 0",
     ),
     ("references-empty", lambda: pose_references([], 0.01), r"needs at least one segment"),

@@ -8,7 +8,7 @@ import pytest
 import robots
 from taskqp import TaskqpError
 from taskqp.control import PID, ClosedLoop, VelocityPI
-from taskqp.control.references import Segment, pose_references
+from taskqp.control.references import PoseSegment, pose_references
 
 DT = 0.05
 START_SPEED = 0.01  # |nu| at the start [m/s, rad/s]
@@ -26,7 +26,7 @@ def final_speed(vehicle, law) -> float:
     loop = ClosedLoop(vehicle, VelocityPI(K_P=1.0, K_I=0.0), dt=DT)
     loop.law = law  # bypass the check to see what the loop itself does
     x0 = loop.initial_state(nu=np.full(6, START_SPEED / np.sqrt(6.0)))
-    refs = pose_references([Segment(4.0)], DT)
+    refs = pose_references([PoseSegment(4.0)], DT)
     try:
         run = loop.simulate(x0, refs, np.zeros(3), backend="numpy")
     except TaskqpError:
