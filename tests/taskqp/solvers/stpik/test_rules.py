@@ -1,0 +1,135 @@
+"""STPIK's branch rules (thesis §4.1, Algorithm 1) pinned on hand-made cases with a known answer.
+
+Each case is one joint coordinate q4 (index 3) with set-based tasks sigma = q4 past a threshold
+and an equality task below them, no damping, no velocity limits: every branch's solution is a
+multiple of e4 (or of e2 and e4) that can be written down by hand, so the winner is known
+without comparing the fast search with the exhaustive one (which share the branch comparison).
+"""
+
+import numpy as np
+import pytest
+from linear_tasks import LinearSetTask, LinearTask
+
+from taskqp import STPIK, Hierarchy
+from tasks import Side, Thresholds
+
+SEARCHES = ("fast", "exhaustive")
+Q = np.array([0.0, 0.8, 0.0, 1.6, 0.0, 0.8, 0.0])
+E4 = np.eye(7)[3]
+E2 = np.eye(7)[1]
+
+
+def _stpik(hierarchy, search):
+    """The solver with every option the pinned rule depends on stated (the thesis' rule: highest
+    norm among admissible branches, a tie to fewer tasks on; when STPIK gains an admissibility
+    option, pass the thesis' one, admissibility="thesis", here)."""
+    return STPIK(hierarchy, search=search, damping="none", velocity_limits=np.inf, saturation="scale")
+
+
+def _upper_limit(robot, name, safety):
+    """sigma = q4 <= safety, activated 0.05 before it (gain 1)."""
+    th = Thresholds.from_safety(None, safety, activation_margin=0.05, physical_margin=0.2)
+    return LinearSetTask(robot, E4, th, name=name)
+
+
+def _drive(robot, rate, row=E4, name="drive"):
+    """An equality task on row . q whose CLIK reference (gain 1) is exactly ``rate``."""
+    return LinearTask(robot, row[None, :], [row @ Q + rate], name=name)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_higher_norm_branch_wins_when_letting_go(jaco2, search):
+    """Both branches admissible: letting the limit go (norm 0.3) beats keeping it on (norm 0.1)."""
+    limit = _upper_limit(jaco2, "limit", 1.5)  # q4 = 1.6 past safety: kept on, q4_dot = 1.5 - 1.6 = -0.1
+    report = _stpik(Hierarchy([limit, _drive(jaco2, -0.3)]), search).solve(jaco2.state(q=Q))
+    assert report.admissible and report.active == (("limit", "upper"),)
+    assert report.branch == ()
+    np.testing.assert_allclose(report.zeta, -0.3 * E4, atol=1e-12)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_higher_norm_branch_wins_when_keeping_on(jaco2, search):
+    """Both branches admissible: keeping the limit on (norm 0.1) beats letting it go (norm 0.05)."""
+    limit = _upper_limit(jaco2, "limit", 1.5)
+    report = _stpik(Hierarchy([limit, _drive(jaco2, -0.05)]), search).solve(jaco2.state(q=Q))
+    assert report.admissible and report.branch == ("limit",)
+    np.testing.assert_allclose(report.zeta, (1.5 - 1.6) * E4, atol=1e-12)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_norms_a_thousandth_apart_are_not_a_tie(jaco2, search):
+    """Norms 0.1 (kept on) and 0.0999 (let go) differ by 1e-3 relative, far above the tie
+    tolerance: the higher one, with more tasks on, still wins."""
+    limit = _upper_limit(jaco2, "limit", 1.5)
+    on_rate = limit.activated_rate(1.6, Side.UPPER)
+    report = _stpik(Hierarchy([limit, _drive(jaco2, on_rate * 0.999)]), search).solve(jaco2.state(q=Q))
+    assert report.branch == ("limit",)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_norms_within_the_tie_tolerance_go_to_fewer_tasks_on(jaco2, search):
+    """Norms 0.1 (kept on) and 0.1 (1 - 1e-12) (let go) are a tie: the branch with fewer tasks on wins."""
+    limit = _upper_limit(jaco2, "limit", 1.5)
+    on_rate = limit.activated_rate(1.6, Side.UPPER)
+    report = _stpik(Hierarchy([limit, _drive(jaco2, on_rate * (1 - 1e-12))]), search).solve(jaco2.state(q=Q))
+    assert report.admissible and report.branch == ()
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_equal_norm_branches_go_to_fewer_tasks_on(jaco2, search):
+    """Two limits on q4 at two levels, pushed outward below: {first}, {second} and {both} all give
+    q4_dot = -0.1 (equal norms); one task kept on beats two."""
+    first, second = _upper_limit(jaco2, "first", 1.5), _upper_limit(jaco2, "second", 1.5)
+    report = _stpik(Hierarchy([first, second, _drive(jaco2, 0.5)]), search).solve(jaco2.state(q=Q))
+    assert report.admissible and len(report.branch) == 1
+    np.testing.assert_allclose(report.zeta, (1.5 - 1.6) * E4, atol=1e-12)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_a_branch_pushing_a_let_go_task_outward_is_not_admissible(jaco2, search):
+    """Letting the upper limit go would move q4 up at 0.5 (norm 0.5, inadmissible): the admissible
+    kept-on branch (norm 0.1) wins despite its lower norm."""
+    limit = _upper_limit(jaco2, "limit", 1.5)
+    report = _stpik(Hierarchy([limit, _drive(jaco2, 0.5)]), search).solve(jaco2.state(q=Q))
+    assert report.admissible and report.branch == ("limit",)
+    np.testing.assert_allclose(report.zeta, (1.5 - 1.6) * E4, atol=1e-12)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_lower_side_mirrors_the_upper_side(jaco2, search):
+    """q4 = 1.6 past a lower safety threshold 1.7: letting go would move q4 down (inadmissible on
+    the lower side), keeping on moves it up at 0.1; with a drive upwards at 0.3 letting go wins."""
+    th = Thresholds.from_safety(1.7, None, activation_margin=0.05, physical_margin=0.2)
+    down = _stpik(Hierarchy([LinearSetTask(jaco2, E4, th, name="low"), _drive(jaco2, -0.5)]), search)
+    report = down.solve(jaco2.state(q=Q))
+    assert report.admissible and report.branch == ("low",)
+    np.testing.assert_allclose(report.zeta, (1.7 - 1.6) * E4, atol=1e-12)
+    up = _stpik(Hierarchy([LinearSetTask(jaco2, E4, th, name="low"), _drive(jaco2, 0.3)]), search)
+    report = up.solve(jaco2.state(q=Q))
+    assert report.admissible and report.branch == ()
+    np.testing.assert_allclose(report.zeta, 0.3 * E4, atol=1e-12)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_a_zero_rate_on_a_let_go_task_is_admissible(jaco2, search):
+    """q4 between activation (1.45) and safety (1.5): kept on it would move outward (inadmissible);
+    let go, the drive on q2 leaves q4_dot exactly 0, which counts as admissible (Eq. 4.2)."""
+    q = Q.copy()
+    q[3] = 1.47
+    limit = _upper_limit(jaco2, "limit", 1.5)
+    report = _stpik(Hierarchy([limit, LinearTask(jaco2, E2[None, :], [q[1] + 0.2])]), search).solve(
+        jaco2.state(q=q)
+    )
+    assert report.active == (("limit", "upper"),)
+    assert report.admissible and report.branch == ()
+    np.testing.assert_allclose(report.zeta, 0.2 * E2, atol=1e-12)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_lower_level_works_in_the_kept_on_tasks_null_space(jaco2, search):
+    """Limit kept on (q4_dot = -0.1) and a drive on q2 and q4 below: q2 gets its rate, q4 keeps the limit's."""
+    limit = _upper_limit(jaco2, "limit", 1.5)
+    drive = LinearTask(jaco2, np.vstack((E2, E4)), [Q[1] + 0.2, Q[3] + 0.8])
+    report = _stpik(Hierarchy([limit, drive]), search).solve(jaco2.state(q=Q))
+    assert report.branch == ("limit",)
+    np.testing.assert_allclose(report.zeta, 0.2 * E2 - 0.1 * E4, atol=1e-12)
