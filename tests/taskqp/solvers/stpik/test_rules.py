@@ -133,3 +133,14 @@ def test_lower_level_works_in_the_kept_on_tasks_null_space(jaco2, search):
     report = _stpik(Hierarchy([limit, drive]), search).solve(jaco2.state(q=Q))
     assert report.branch == ("limit",)
     np.testing.assert_allclose(report.zeta, 0.2 * E2 - 0.1 * E4, atol=1e-12)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_a_kept_on_task_is_stacked_with_the_equality_tasks_of_its_level(jaco2, search):
+    """The limit and a drive on q2 share level 1: kept on (norm sqrt(0.2^2 + 0.1^2)) beats let go
+    (norm 0.2, q4_dot = 0), and the level meets both rows at once."""
+    limit = _upper_limit(jaco2, "limit", 1.5)
+    drive = LinearTask(jaco2, E2[None, :], [Q[1] + 0.2], name="drive")
+    report = _stpik(Hierarchy([[limit, drive]]), search).solve(jaco2.state(q=Q))
+    assert report.admissible and report.branch == ("limit",)
+    np.testing.assert_allclose(report.zeta, 0.2 * E2 - 0.1 * E4, atol=1e-12)
