@@ -54,6 +54,8 @@ def test_higher_norm_branch_wins_when_keeping_on(jaco2, search):
     report = _stpik(Hierarchy([limit, _drive(jaco2, -0.05)]), search).solve(jaco2.state(q=Q))
     assert report.admissible and report.branch == ("limit",)
     np.testing.assert_allclose(report.zeta, (1.5 - 1.6) * E4, atol=1e-12)
+    assert report.damping == (0.0, 0.0)  # one entry per level, the drive's level left no freedom
+    assert report.scale == 1.0
 
 
 @pytest.mark.parametrize("search", SEARCHES)
@@ -144,3 +146,64 @@ def test_a_kept_on_task_is_stacked_with_the_equality_tasks_of_its_level(jaco2, s
     report = _stpik(Hierarchy([[limit, drive]]), search).solve(jaco2.state(q=Q))
     assert report.admissible and report.branch == ("limit",)
     np.testing.assert_allclose(report.zeta, 0.2 * E2 - 0.1 * E4, atol=1e-12)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_two_limits_both_kept_on_when_each_alone_is_pushed_out(jaco2, search):
+    """Limits on q4 and q2 (both 0.1 past safety) at two levels, a drive pushing both outward:
+    only the branch keeping both on is admissible; each level reports its damping."""
+    q4 = _upper_limit(jaco2, "q4", 1.5)
+    q2 = LinearSetTask(
+        jaco2,
+        E2,
+        Thresholds.from_safety(None, Q[1] - 0.1, activation_margin=0.05, physical_margin=0.2),
+        name="q2",
+    )
+    drive = LinearTask(jaco2, np.vstack((E2, E4)), [Q[1] + 0.5, Q[3] + 0.5], name="drive")
+    report = _stpik(Hierarchy([q4, q2, drive]), search).solve(jaco2.state(q=Q))
+    assert report.admissible and report.branch == ("q4", "q2")
+    np.testing.assert_allclose(report.zeta, -0.1 * E2 - 0.1 * E4, atol=1e-12)
+    assert len(report.damping) == 3
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_no_admissible_branch_keeps_every_task_on(jaco2, search):
+    """q4 between activation and safety (kept on it moves outward at 0.03), a drive pushing it out
+    at 3 (let go): neither branch is admissible, so all tasks are kept on and the report says so."""
+    q = Q.copy()
+    q[3] = 1.47
+    limit = _upper_limit(jaco2, "limit", 1.5)
+    report = _stpik(Hierarchy([limit, _drive(jaco2, 3.0)]), search).solve(jaco2.state(q=q))
+    assert not report.admissible and report.branch == ("limit",)
+    assert report.zeta[3] == pytest.approx(1.5 - 1.47, abs=1e-12)
+
+
+def test_the_exhaustive_search_visits_every_branch(jaco2):
+    """Two active tasks: the exhaustive tree evaluates all 2^2 branches, the fast search fewer
+    (the ineligible task, whose activated rate points outward, is never kept on); same winner."""
+    q = Q.copy()
+    q[1] = 0.78  # q2 between its activation (0.75) and safety (0.8) thresholds: ineligible
+    eligible = _upper_limit(jaco2, "q4", 1.5)
+    ineligible = LinearSetTask(
+        jaco2, E2, Thresholds.from_safety(None, 0.8, activation_margin=0.05, physical_margin=0.2), name="q2"
+    )
+    drive = LinearTask(jaco2, np.eye(7)[5:6], [q[5] + 0.2], name="drive")
+    hierarchy = Hierarchy([eligible, ineligible, drive])
+    exhaustive = _stpik(hierarchy, "exhaustive").solve(jaco2.state(q=q))
+    fast = _stpik(hierarchy, "fast").solve(jaco2.state(q=q))
+    assert exhaustive.branches_evaluated == 4
+    assert fast.branches_evaluated < 4
+    assert exhaustive.branch == fast.branch == ("q4",)
+
+
+def test_weighted_velocity_limits_hold_in_the_damping_strategy(jaco2):
+    """Weight 4 on joint 1 (y1 = 2 zeta1, so |zeta1| <= 1 is |y1| <= 2) and a task 8 zeta1 = 12
+    (y-row 4 e1): per-joint damping, lambda^2 = 4 (6 - 4) = 8 (Eq. 4.18 with s_c = 12 / 2), stops
+    y1 = 12 * 4 / (16 + 8) = 2 at its weighted limit: zeta1 exactly 1, no uniform scaling."""
+    task = LinearTask(jaco2, 8.0 * np.eye(7)[:1], [12.0], name="fast_q1")
+    weights = np.r_[4.0, np.ones(6)]
+    solver = STPIK(Hierarchy([task]), damping="per-joint", weights=weights, velocity_limits=np.ones(7))
+    report = solver.solve(jaco2.state(q=np.zeros(7)))
+    assert report.zeta[0] == pytest.approx(1.0, abs=1e-12)
+    assert report.scale == 1.0 and report.damping[0] == pytest.approx(np.sqrt(8.0))
+    np.testing.assert_allclose(report.zeta[1:], 0.0, atol=1e-12)
