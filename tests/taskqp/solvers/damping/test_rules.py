@@ -47,6 +47,13 @@ def test_the_rank_tolerance_is_relative_to_a_large_singular_value():
     assert damping_factors(np.array([10.0, 5 * RANK_TOLERANCE]), 0.0).tolist() == [0.1, 0.0]
 
 
+def test_a_level_without_singular_values_is_singular():
+    """No singular values (an empty level): s_min = 0, so the singular-region damping is lambda_max."""
+    empty = DampingInput(np.zeros((0, 0)), np.zeros(0), np.zeros((0, NV)), np.zeros(0))
+    assert empty.s_min == 0.0
+    assert SingularRegionDamping(0.04, 0.04).damping_factor(empty) == 0.04
+
+
 def test_no_damping_and_constant_damping_steps():
     """NoDamping: step = residual / s per direction; ConstantDamping(0.5): s / (s^2 + 0.25) per direction."""
     inp = _input(0.5, residual=(2.0, 1.0))

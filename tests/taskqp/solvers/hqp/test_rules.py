@@ -13,7 +13,15 @@ from linear_tasks import LinearSetTask, LinearTask
 
 from taskqp import HQP, Hierarchy
 from taskqp.solvers.evaluation import LevelRows
-from taskqp.solvers.hqp.problem import INHERITED_TOLERANCE, Constraints, assemble, slack_of
+from taskqp.solvers.hqp.problem import (
+    INHERITED_TOLERANCE,
+    Constraints,
+    LevelQP,
+    QPResult,
+    assemble,
+    slack_of,
+    strictly_active,
+)
 from tasks import Thresholds
 
 DT = 0.01
@@ -49,7 +57,8 @@ def test_infeasible_first_level_gets_its_least_squares_compromise(jaco2):
     report = _hqp([_conflict(jaco2)]).solve(jaco2.state(q=Q))
     assert report.zeta[3] == pytest.approx(-1.0, abs=TOL)
     assert report.slacks == pytest.approx({"above": -2.0, "below": 2.0}, abs=TOL)
-    assert not report.admissible
+    assert not report.admissible and report.scale == 1.0
+    assert set(report.branch) == {"above", "below"}  # both relaxed, hence binding
 
 
 @pytest.mark.parametrize("pull", [5.0, -5.0, 0.5, -0.5])
@@ -84,6 +93,7 @@ def test_inherited_bounds_are_shifted_by_the_optimal_slacks_on_both_sides():
     above.add_inequality(C, lower, upper, slack)
     np.testing.assert_allclose(above.l, [-1.0 - INHERITED_TOLERANCE, -np.inf])
     np.testing.assert_allclose(above.u, [np.inf, -1.0 + INHERITED_TOLERANCE])
+    assert above.l[0] < -1.0 < above.u[1]  # widened outwards, never narrowed past the compromise
 
 
 def test_the_next_levels_qp_keeps_the_inherited_rows_at_the_compromise():
@@ -101,3 +111,24 @@ def test_the_next_levels_qp_keeps_the_inherited_rows_at_the_compromise():
     assert np.max(qp.l) == pytest.approx(-1.0, abs=2 * INHERITED_TOLERANCE)
     assert np.min(qp.u) == pytest.approx(-1.0, abs=2 * INHERITED_TOLERANCE)
     np.testing.assert_allclose(qp.g[:7], -5.0 * E4)
+
+
+def test_strictly_active_rows_need_both_the_bound_and_a_multiplier():
+    """Rows x0 >= 1 (at its lower bound, multiplier -1), x1 <= 2 (at its upper bound, multiplier 1),
+    x2 >= 0 (at its bound, multiplier 0) and x3 <= 5 (away from it): the first two are frozen."""
+    n = 4
+    qp = LevelQP(
+        H=np.eye(n),
+        g=np.zeros(n),
+        A=np.zeros((0, n)),
+        b=np.zeros(0),
+        C=np.eye(n),
+        l=np.array([1.0, -np.inf, 0.0, -np.inf]),
+        u=np.array([np.inf, 2.0, np.inf, 5.0]),
+        lb=np.full(n, -10.0),
+        ub=np.full(n, 10.0),
+    )
+    x = np.array([1.0, 2.0, 0.0, 1.0])
+    result = QPResult(x, np.zeros(0), np.array([-1.0, 1.0, 0.0, 0.0]), np.zeros(n), "ok", True)
+    rows, variables = strictly_active(qp, result, n)
+    assert rows.tolist() == [0, 1] and variables.size == 0

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from linear_tasks import LinearSetTask, LinearTask
 
-from taskqp import STPIK, Hierarchy
+from taskqp import STPIK, Hierarchy, SolverError
 from tasks import Side, Thresholds
 
 SEARCHES = ("fast", "exhaustive")
@@ -207,3 +207,48 @@ def test_weighted_velocity_limits_hold_in_the_damping_strategy(jaco2):
     assert report.zeta[0] == pytest.approx(1.0, abs=1e-12)
     assert report.scale == 1.0 and report.damping[0] == pytest.approx(np.sqrt(8.0))
     np.testing.assert_allclose(report.zeta[1:], 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
+def test_equality_tasks_sharing_a_level_are_solved_together(jaco2, search):
+    """Two drives at one level (q2 at 0.2, q4 at -0.3) are stacked: both rates are met."""
+    level = [_drive(jaco2, 0.2, row=E2, name="a"), _drive(jaco2, -0.3, name="b")]
+    report = _stpik(Hierarchy([level]), search).solve(jaco2.state(q=Q))
+    np.testing.assert_allclose(report.zeta, 0.2 * E2 - 0.3 * E4, atol=1e-12)
+
+
+def test_nan_jacobian_of_an_active_set_based_task_raises_naming_it(jaco2):
+    """An activated set-based task with a NaN Jacobian row raises SolverError naming the task."""
+    row = E4.copy()
+    row[0] = np.nan
+    bad = LinearSetTask(jaco2, row, Thresholds.from_safety(None, 1.5, activation_margin=0.05), name="broken")
+    bad.value = lambda state: np.array([1.6])  # past its threshold whatever the NaN
+    with pytest.raises(SolverError, match="'broken'"):
+        _stpik(Hierarchy([bad, _drive(jaco2, 0.1)]), "fast").solve(jaco2.state(q=Q))
+
+
+def _null_space_stpik(levels):
+    """Velocity limits 1 on every joint, saturation by null-space holding (beyond the thesis)."""
+    return STPIK(
+        Hierarchy(levels), search="fast", damping="none", velocity_limits=np.ones(7), saturation="null-space"
+    )
+
+
+def test_null_space_saturation_holds_the_worst_joint_and_redistributes(jaco2):
+    """Task 3 q1 + q2 + q3 at rate 4: the pseudo-inverse (12, 4, 4)/11 is over q1's limit by 1/11;
+    q1 held at 1, q2 and q3 take 0.5 each and the task rate 4 is still met (scaling would give 3.67)."""
+    task = LinearTask(jaco2, np.r_[3.0, 1.0, 1.0, np.zeros(4)][None, :], [4.0], name="drive")
+    report = _null_space_stpik([task]).solve(jaco2.state(q=np.zeros(7)))
+    np.testing.assert_allclose(report.zeta, [1.0, 0.5, 0.5, 0, 0, 0, 0], atol=1e-12)
+    assert report.held_at_limit == (0,) and report.scale == 1.0
+
+
+def test_null_space_saturation_keeps_the_kept_on_task_above_the_level_below(jaco2):
+    """With the q4 limit kept on (q4 rate -0.1) above a drive that also wants q4 at +0.5, holding q1
+    re-solves the branch in priority order: q4 stays at -0.1, q1..q3 as in the case without it."""
+    limit = _upper_limit(jaco2, "limit", 1.5)
+    row = np.r_[3.0, 1.0, 1.0, np.zeros(4)]
+    drive = LinearTask(jaco2, np.vstack((row, E4)), [row @ Q + 4.0, Q[3] + 0.5], name="drive")
+    report = _null_space_stpik([limit, drive]).solve(jaco2.state(q=Q))
+    assert report.branch == ("limit",) and report.held_at_limit == (0,)
+    np.testing.assert_allclose(report.zeta, [1.0, 0.5, 0.5, -0.1, 0, 0, 0], atol=1e-12)
