@@ -177,3 +177,20 @@ def test_per_joint_meets_the_binding_bound_exactly():
     assert step.step[0] == pytest.approx(1.0, abs=1e-9) and step.step[0] <= 1.0
     assert step.damping == pytest.approx(np.sqrt(2.0), rel=1e-6)
     assert step.iterations > 0
+
+
+def test_the_default_singular_region_is_s_min_below_0_04():
+    """SingularRegionDamping(): undamped from s_min = 0.04 on, lambda_max = 0.04 at the singularity."""
+    default = SingularRegionDamping()
+    assert default.damping_factor(_input(0.04)) == 0.0
+    assert default.damping_factor(_input(0.0)) == 0.04
+    assert default.damping_factor(_input(0.02)) == pytest.approx(np.sqrt(0.75) * 0.04)
+
+
+def test_per_joint_with_a_joint_already_at_its_bound_scales_the_step():
+    """Joint 2 already at its bound 1 (the least singular direction may not move: no floor), 2 asked
+    along joint 1 (bound 1): the step is scaled into the bounds, qdot_1 = 1, joint 2 unchanged."""
+    base = np.r_[0.0, 1.0, np.zeros(NV - 2)]
+    step = PerJointLimitDamping(max_abs=np.ones(NV)).solve(_input(0.5, residual=(2.0, 0.0), base=base))
+    assert step.damping == 0.0
+    np.testing.assert_allclose(step.step, np.r_[1.0, np.zeros(NV - 1)], atol=1e-15)
