@@ -316,11 +316,11 @@ class Outcome:
 class Slot:
     """A private copy of the tree one mutant at a time runs in."""
 
-    def __init__(self, base: Path, number: int) -> None:
+    def __init__(self, base: Path, number: int, tests_from: Path = ROOT) -> None:
         self.path = base / f"slot{number}"
         self.path.mkdir()
         for name in COPIED:
-            src = ROOT / name
+            src = (tests_from if name == "tests" else ROOT) / name
             if src.is_dir():
                 shutil.copytree(
                     src, self.path / name, ignore=shutil.ignore_patterns("__pycache__", ".hypothesis")
@@ -471,6 +471,19 @@ def write_reports(out: Path, label: str, meta: dict, summary: dict, outcomes: li
     (out / f"{label}.md").write_text("\n".join(md) + "\n")
 
 
+def rescore(report: Path, equivalent: dict[str, str]) -> int:
+    """Re-classify a report's survivors with the current equivalent list; rewrite its JSON and markdown."""
+    data = json.loads(report.read_text())
+    outcomes = [Outcome(**m) for m in data["mutants"]]
+    for o in outcomes:
+        if o.status in ("survived", "equivalent"):
+            o.status, o.reason = ("equivalent", equivalent[o.id]) if o.id in equivalent else ("survived", "")
+    totals = {module: s["all_mutants"] for module, s in data["summary"].items()}
+    write_reports(report.parent, report.stem, data["meta"], summarise(outcomes, totals), outcomes)
+    print(f"rescored {report}")
+    return 0
+
+
 # ---------------------------------------------------------------------------- command line
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -485,7 +498,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--only", nargs="*", default=None, help="keep the mutants whose id contains one of these"
     )
+    parser.add_argument(
+        "--tests-from",
+        type=Path,
+        default=ROOT,
+        help="a directory whose tests/ to run instead of this tree's (e.g. an older commit's, exported)",
+    )
     parser.add_argument("--list", action="store_true", help="list the sampled mutants and exit")
+    parser.add_argument(
+        "--rescore",
+        type=Path,
+        default=None,
+        help="re-apply the equivalent list to a JSON report and rewrite it",
+    )
     args = parser.parse_args(argv)
     modules = list(MODULES) if not args.modules else args.modules
     unknown = [m for m in modules if m not in MODULES]
@@ -495,6 +520,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--workers must be 1..{MAX_WORKERS}")
     max_mutants = None if args.max_mutants == 0 else args.max_mutants
     equivalent: dict[str, str] = json.loads(EQUIVALENT_FILE.read_text()) if EQUIVALENT_FILE.exists() else {}
+
+    if args.rescore is not None:
+        return rescore(args.rescore, equivalent)
 
     totals, chosen = {}, []
     for module in modules:
@@ -516,7 +544,7 @@ def main(argv: list[str] | None = None) -> int:
         base = Path(tmp)
         logs = base / "logs"
         logs.mkdir()
-        slots = [Slot(base, i) for i in range(args.workers)]
+        slots = [Slot(base, i, args.tests_from) for i in range(args.workers)]
         test_sets = sorted({MODULES[m] for m in modules})
 
         def progress(job, code, seconds):

@@ -19,6 +19,7 @@ from taskqp.solvers.hqp.problem import (
     LevelQP,
     QPResult,
     assemble,
+    kkt_residuals,
     slack_of,
     strictly_active,
 )
@@ -132,3 +133,23 @@ def test_strictly_active_rows_need_both_the_bound_and_a_multiplier():
     result = QPResult(x, np.zeros(0), np.array([-1.0, 1.0, 0.0, 0.0]), np.zeros(n), "ok", True)
     rows, variables = strictly_active(qp, result, n)
     assert rows.tolist() == [0, 1] and variables.size == 0
+
+
+def test_an_equality_violation_is_a_primal_residual():
+    """min 1/2 ||x||^2 s.t. x0 + x1 = 1 answered with x = (0.25, 0.25) (no inequality violated):
+    the primal residual is the equality's 0.5, so the cascade's check rejects the answer."""
+    n = 2
+    qp = LevelQP(
+        H=np.eye(n),
+        g=np.zeros(n),
+        A=np.array([[1.0, 1.0]]),
+        b=np.array([1.0]),
+        C=np.zeros((0, n)),
+        l=np.zeros(0),
+        u=np.zeros(0),
+        lb=np.full(n, -np.inf),
+        ub=np.full(n, np.inf),
+    )
+    result = QPResult(np.array([0.25, 0.25]), np.array([-0.25]), np.zeros(0), np.zeros(n), "ok", True)
+    primal, dual = kkt_residuals(qp, result)
+    assert primal == pytest.approx(0.5) and dual == pytest.approx(0.0)
