@@ -111,9 +111,9 @@ _MINMAX = {
 }
 
 
-@dataclass(frozen=True)
-class Mutant:
-    """One change: the ``index``-th node of the traversal, replaced by its ``variant``-th mutation."""
+@dataclass
+class Site:
+    """Where a mutant is and what it changes."""
 
     id: str
     module: str
@@ -121,6 +121,12 @@ class Mutant:
     operator: str
     description: str
     source_line: str
+
+
+@dataclass
+class Mutant(Site):
+    """One change: the ``index``-th node of the traversal, replaced by its ``variant``-th mutation."""
+
     index: int
     variant: int
 
@@ -300,13 +306,9 @@ def sample(mutants: list[Mutant], max_mutants: int | None, seed: int, module: st
 
 # ---------------------------------------------------------------------------- running
 @dataclass
-class Outcome:
-    id: str
-    module: str
-    line: int
-    operator: str
-    description: str
-    source_line: str
+class Outcome(Site):
+    """A mutant's fate."""
+
     status: str  # killed | survived | timed-out | equivalent
     seconds: float
     exit_code: int | None = None  # pytest's (1: a test failed, 2: collection/import error)
@@ -569,19 +571,9 @@ def main(argv: list[str] | None = None) -> int:
             reason = ""
             if status == "survived" and m.id in equivalent:
                 status, reason = "equivalent", equivalent[m.id]
+            site = Site(m.id, m.module, m.line, m.operator, m.description, m.source_line)
             outcomes.append(
-                Outcome(
-                    m.id,
-                    m.module,
-                    m.line,
-                    m.operator,
-                    m.description,
-                    m.source_line,
-                    status,
-                    seconds,
-                    code,
-                    reason,
-                )
+                Outcome(**asdict(site), status=status, seconds=seconds, exit_code=code, reason=reason)
             )
     outcomes.sort(key=lambda o: (modules.index(o.module), o.line, o.id))
     stale = sorted(k for k in equivalent if k in {o.id for o in outcomes if o.status == "killed"})
