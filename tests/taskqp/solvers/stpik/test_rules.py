@@ -69,6 +69,16 @@ def test_norms_a_thousandth_apart_are_not_a_tie(jaco2, search):
 
 
 @pytest.mark.parametrize("search", SEARCHES)
+def test_the_tie_tolerance_is_relative_to_the_norms(jaco2, search):
+    """Small norms 1e-3 (kept on) and 1e-3 (1 - 1e-8) (let go): 1e-8 relative is no tie, however
+    small the absolute difference (1e-11); the higher norm wins."""
+    limit = _upper_limit(jaco2, "limit", 1.6 - 1e-3)
+    on_rate = limit.activated_rate(1.6, Side.UPPER)
+    report = _stpik(Hierarchy([limit, _drive(jaco2, on_rate * (1 - 1e-8))]), search).solve(jaco2.state(q=Q))
+    assert report.branch == ("limit",)
+
+
+@pytest.mark.parametrize("search", SEARCHES)
 def test_norms_within_the_tie_tolerance_go_to_fewer_tasks_on(jaco2, search):
     """Norms 0.1 (kept on) and 0.1 (1 - 1e-12) (let go) are a tie: the branch with fewer tasks on wins."""
     limit = _upper_limit(jaco2, "limit", 1.5)
