@@ -20,6 +20,7 @@ from scipy.linalg import lapack
 
 from taskqp.errors import SolverError, TaskqpError
 from taskqp.solvers.damping.base import RANK_TOLERANCE, DampingInput, DampingStrategy
+from taskqp.solvers.stpik import kernels
 
 _ONE = np.ones((1, 1))
 _ONE.setflags(write=False)
@@ -65,6 +66,9 @@ class LevelRecursion:
         nv: the number of variables.
         max_norm: ||zeta||_max read by norm-based strategies.
         limits_y: velocity limits in y coordinates (nv,) read by the strategies.
+        compiled: use the compiled kernel (:mod:`taskqp.solvers.stpik.kernels`) for the
+            strategies it covers; None (default) follows :func:`kernels.enabled`. The Python
+            path below is the reference and serves every other strategy.
     """
 
     def __init__(
@@ -73,6 +77,7 @@ class LevelRecursion:
         nv: int,
         max_norm: float,
         limits_y: np.ndarray,
+        compiled: bool | None = None,
     ) -> None:
         self._damping = damping
         self._single: DampingStrategy | None = damping if isinstance(damping, DampingStrategy) else None
@@ -80,6 +85,17 @@ class LevelRecursion:
         self.max_norm = max_norm
         self.limits_y = limits_y
         self._identity = np.eye(nv)
+        self.compiled = kernels.enabled() if compiled is None else bool(compiled) and kernels.available()
+        self._modes: dict[int, tuple[int, float, float] | None] = {}
+
+    def _kernel_mode(self, level: int) -> tuple[int, float, float] | None:
+        """The compiled kernel's damping mode for ``level``, None when Python must solve it."""
+        if not self.compiled:
+            return None
+        mode = self._modes.get(level, False)
+        if mode is False:
+            mode = self._modes[level] = kernels.damping_mode(self.strategy(level))
+        return mode  # type: ignore[return-value]
 
     def strategy(self, level: int) -> DampingStrategy:
         """The damping strategy of ``level``.
@@ -127,6 +143,21 @@ class LevelRecursion:
         Returns:
             The node after this level.
         """
+        mode = self._kernel_mode(level)
+        if mode is not None:
+            has_projector = parent.N is not None
+            y_k, N_k, lam, path = kernels.level_step(
+                np.ascontiguousarray(rows, dtype=float),
+                np.ascontiguousarray(rates, dtype=float),
+                parent.y,
+                parent.N if has_projector else self._identity,  # type: ignore[arg-type]
+                has_projector,
+                mode,
+                need_projector,
+            )
+            if path == 0:  # no rank at this level: nothing changes
+                return Node(parent.y, parent.N, parent.damping + (0.0,))
+            return Node(y_k, N_k if need_projector else parent.N, parent.damping + (lam,))
         if parent.N is None:  # nothing above: N = I, y = 0
             A, residual = rows, rates
         else:

@@ -1,0 +1,298 @@
+"""The compiled per-level kernel of STPIK (numba): one level of Eq. (2.48) with its damping.
+
+The same formulas as the Python reference in :mod:`taskqp.solvers.stpik.levels`, for the
+damping strategies whose factor depends on the level's singular values alone (``none``,
+``constant``, ``singular-region``, the default). With A = J_i N_{i-1}, m rows, G = A A^T:
+
+- *fast path* (Cholesky), when G - delta^2 I is positive definite, i.e. s_min > delta with
+  delta = max(epsilon (1 + 1e-6), 1e-3 sqrt(tr G)): A has full row rank, the singular-region
+  damping is 0 (s_min >= epsilon), and the damped pseudo-inverse of Eq. (4.8) is
+  A^T (G + lambda^2 I)^-1 and the projector update V_r V_r^T = A^T G^-1 A. The 1e-3 bound
+  keeps cond(A) < 1e3, so the normal equations lose at most ~cond(A)^2 eps ~ 1e-10;
+- *SVD path* otherwise (inside the singular region, rank-deficient, m > nv): the thin SVD and
+  the filter s_i / (s_i^2 + lambda^2) (Eq. 4.8), the rank decided by RANK_TOLERANCE, exactly
+  as the Python path; one row is the closed form s = ||a||, v = a / s.
+
+Caching: ``cache=True``; the compiled code is written next to this module (``__pycache__``)
+or, when ``$TASKQP_CACHE_DIR`` is set, under ``$TASKQP_CACHE_DIR/numba`` (numba's
+``NUMBA_CACHE_DIR``, set before numba is imported unless already set). A cold start compiles
+once per machine (see docs/performance.md for the measured cost), later runs load the cache.
+
+Selection: :func:`enabled` (default on when numba imports; ``TASKQP_COMPILED=0`` in the
+environment turns it off) and the :func:`use_compiled` context manager; a
+:class:`~taskqp.solvers.stpik.levels.LevelRecursion` reads it when it is built.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Iterator
+
+import numpy as np
+
+from taskqp.solvers.damping.base import (
+    RANK_TOLERANCE,
+    ConstantDamping,
+    DampingStrategy,
+    NoDamping,
+    SingularRegionDamping,
+)
+
+#: Damping modes of the kernel: (mode, parameter 1, parameter 2) per strategy type.
+MODE_NONE, MODE_CONSTANT, MODE_SINGULAR_REGION = 0, 1, 2
+#: The Cholesky fast path needs s_min > FAST_PATH_CONDITION * sqrt(tr G) (cond(A) below ~1e3).
+FAST_PATH_CONDITION = 1e-3
+#: ... and, with the singular-region damping, s_min > epsilon (1 + FAST_PATH_MARGIN).
+FAST_PATH_MARGIN = 1e-6
+
+if os.environ.get("TASKQP_CACHE_DIR") and not os.environ.get("NUMBA_CACHE_DIR"):
+    os.environ["NUMBA_CACHE_DIR"] = os.path.join(os.environ["TASKQP_CACHE_DIR"], "numba")
+
+try:
+    import numba
+except ImportError:  # pragma: no cover - numba is a dependency; the Python path stays usable
+    numba = None  # type: ignore[assignment]
+
+_state = {"enabled": numba is not None and os.environ.get("TASKQP_COMPILED", "1") != "0"}
+
+
+def available() -> bool:
+    """Whether numba imports (the compiled path can run at all)."""
+    return numba is not None
+
+
+def enabled() -> bool:
+    """Whether new level recursions use the compiled kernel."""
+    return bool(_state["enabled"])
+
+
+@contextlib.contextmanager
+def use_compiled(flag: bool) -> Iterator[None]:
+    """Within the block, solvers built use the compiled kernel (``True``) or the Python path.
+
+    Args:
+        flag: True for the compiled kernel (ignored when numba is missing), False for Python.
+    """
+    saved = _state["enabled"]
+    _state["enabled"] = bool(flag) and numba is not None
+    try:
+        yield
+    finally:
+        _state["enabled"] = saved
+
+
+def damping_mode(strategy: DampingStrategy) -> tuple[int, float, float] | None:
+    """(mode, p1, p2) of a strategy the kernel covers, None for the others (Python path).
+
+    Args:
+        strategy: a damping strategy.
+
+    Returns:
+        The kernel's mode and parameters, or None.
+    """
+    kind = type(strategy)
+    if kind is NoDamping:
+        return MODE_NONE, 0.0, 0.0
+    if kind is ConstantDamping:
+        return MODE_CONSTANT, strategy.damping, 0.0  # type: ignore[attr-defined]
+    if kind is SingularRegionDamping:
+        return MODE_SINGULAR_REGION, strategy.epsilon, strategy.lambda_max  # type: ignore[attr-defined]
+    return None
+
+
+def _damping(mode: int, p1: float, p2: float, s_min: float) -> float:
+    """lambda of the covered strategies (NoDamping, ConstantDamping, SingularRegionDamping)."""
+    if mode == MODE_CONSTANT:
+        return p1
+    if mode == MODE_SINGULAR_REGION:
+        if s_min >= p1:
+            return 0.0
+        return np.sqrt(1.0 - (s_min / p1) ** 2) * p2
+    return 0.0
+
+
+def _cholesky_lower(G: np.ndarray, shift: float) -> tuple[np.ndarray, bool]:
+    """L with L L^T = G - shift I (m, m), and whether G - shift I is positive definite."""
+    m = G.shape[0]
+    L = np.zeros((m, m))
+    for j in range(m):
+        d = G[j, j] - shift
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        if d <= 0.0:
+            return L, False
+        L[j, j] = np.sqrt(d)
+        for i in range(j + 1, m):
+            v = G[i, j]
+            for k in range(j):
+                v -= L[i, k] * L[j, k]
+            L[i, j] = v / L[j, j]
+    return L, True
+
+
+def _cholesky_solve(L: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """X with L L^T X = B (B (m, k))."""
+    m, k = B.shape
+    X = B.copy()
+    for c in range(k):
+        for i in range(m):
+            v = X[i, c]
+            for j in range(i):
+                v -= L[i, j] * X[j, c]
+            X[i, c] = v / L[i, i]
+        for i in range(m - 1, -1, -1):
+            v = X[i, c]
+            for j in range(i + 1, m):
+                v -= L[j, i] * X[j, c]
+            X[i, c] = v / L[i, i]
+    return X
+
+
+def _level_step_py(
+    rows, rates, y, N, has_projector, mode, p1, p2, need_projector, rank_tol, condition, margin
+):
+    """One level: (y_i, N_i, lambda, path) with path 0 = no rank (unchanged), 1 = closed-form
+    one row, 2 = Cholesky, 3 = SVD. ``N`` is read only when ``has_projector``; N_i is only
+    meaningful when ``need_projector``."""
+    m, nv = rows.shape
+    if has_projector:
+        A = rows @ N
+        residual = rates - rows @ y
+    else:
+        A = rows.copy()
+        residual = rates.copy()
+    if m == 1:
+        s0 = np.sqrt(np.dot(A[0], A[0]))
+        if s0 <= rank_tol:
+            return y.copy(), N.copy(), 0.0, 0
+        lam = _damping(mode, p1, p2, s0)
+        v = A[0] / s0
+        y_new = y + v * (s0 / (s0 * s0 + lam * lam) * residual[0])
+        N_new = N - np.outer(v, v) if need_projector else N
+        return y_new, N_new, lam, 1
+    if m <= nv:
+        G = A @ A.T
+        trace = 0.0
+        for i in range(m):
+            trace += G[i, i]
+        delta = condition * np.sqrt(trace)
+        if mode == MODE_SINGULAR_REGION:
+            delta = max(delta, p1 * (1.0 + margin))
+        if rank_tol * max(1.0, np.sqrt(trace)) < delta:
+            _, well_conditioned = _cholesky_lower(G, delta * delta)
+            if well_conditioned:  # s_min > delta: full row rank, no singular-region damping
+                lam = p1 if mode == MODE_CONSTANT else 0.0
+                L, _ = _cholesky_lower(G, 0.0)
+                if need_projector:
+                    B = np.empty((m, 1 + nv))
+                    B[:, 0] = residual
+                    B[:, 1:] = A
+                else:
+                    B = residual.reshape(m, 1).copy()
+                X = _cholesky_solve(L, B)  # G^-1 [r, A]
+                At = np.ascontiguousarray(A.T)
+                if lam > 0.0:  # the damped step: (G + lambda^2 I)^-1 r
+                    L_damped, _ = _cholesky_lower(G, -lam * lam)
+                    step = At @ np.ascontiguousarray(
+                        _cholesky_solve(L_damped, residual.reshape(m, 1).copy())[:, 0]
+                    )
+                else:
+                    step = At @ np.ascontiguousarray(X[:, 0])
+                y_new = y + step
+                if not need_projector:
+                    return y_new, N, lam, 2
+                return y_new, N - At @ np.ascontiguousarray(X[:, 1:]), lam, 2
+    U, s, Vt = np.linalg.svd(A, full_matrices=False)
+    lam = _damping(mode, p1, p2, s[s.size - 1])
+    gamma = U.T @ residual
+    threshold = rank_tol * max(1.0, s[0])
+    f = np.zeros(s.size)
+    for i in range(s.size):
+        if lam > 0.0:
+            f[i] = s[i] / (s[i] * s[i] + lam * lam)
+        elif s[i] > threshold:
+            f[i] = 1.0 / s[i]
+    y_new = y + Vt.T @ (f * gamma)
+    if not need_projector:
+        return y_new, N, lam, 3
+    rank = 0
+    for i in range(s.size):
+        if s[i] > threshold:
+            rank += 1
+    Vr = np.ascontiguousarray(Vt[:rank])
+    return y_new, N - np.ascontiguousarray(Vr.T) @ Vr, lam, 3
+
+
+if numba is not None:
+    _njit = numba.njit(cache=True, fastmath=False, nogil=True)
+    # the helpers rebound to their compiled versions: the kernel calls them by these names
+    _damping = _njit(_damping)
+    _cholesky_lower = _njit(_cholesky_lower)
+    _cholesky_solve = _njit(_cholesky_solve)
+    _level_step = _njit(_level_step_py)
+else:  # pragma: no cover
+    _level_step = _level_step_py
+
+
+def level_step(
+    rows: np.ndarray,
+    rates: np.ndarray,
+    y: np.ndarray,
+    N: np.ndarray,
+    has_projector: bool,
+    mode: tuple[int, float, float],
+    need_projector: bool,
+) -> tuple[np.ndarray, np.ndarray, float, int]:
+    """One level of Eq. (2.48), compiled (module docstring).
+
+    Args:
+        rows: J_i (m, nv) in y coordinates (C-contiguous float64).
+        rates: r_i (m,) [task units/s].
+        y: the solution above (nv,).
+        N: the projector above (nv, nv); the identity when ``has_projector`` is False.
+        has_projector: False at the top (N = I, and y taken as 0 in the residual, as the
+            Python path does).
+        mode: the strategy's (mode, p1, p2) from :func:`damping_mode`.
+        need_projector: False for the last level.
+
+    Returns:
+        (y_i (nv,), N_i (nv, nv), lambda, path) with path 0 = zero-rank level (unchanged),
+        1 = one row, 2 = Cholesky, 3 = SVD.
+    """
+    return _level_step(
+        rows,
+        rates,
+        y,
+        N,
+        has_projector,
+        mode[0],
+        mode[1],
+        mode[2],
+        need_projector,
+        RANK_TOLERANCE,
+        FAST_PATH_CONDITION,
+        FAST_PATH_MARGIN,
+    )
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) the kernel's specialisations for float64 arrays."""
+    nv = 3
+    eye = np.eye(nv)
+    for m in (1, 2):
+        level_step(np.ones((m, nv)) + eye[:m], np.ones(m), np.zeros(nv), eye, True, (2, 0.04, 0.04), True)
+
+
+__all__ = [
+    "FAST_PATH_CONDITION",
+    "MODE_CONSTANT",
+    "MODE_NONE",
+    "MODE_SINGULAR_REGION",
+    "available",
+    "damping_mode",
+    "enabled",
+    "level_step",
+    "use_compiled",
+    "warm_up",
+]

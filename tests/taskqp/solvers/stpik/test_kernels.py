@@ -1,0 +1,88 @@
+"""The compiled level kernel equals the Python reference path (taskqp.solvers.stpik.kernels)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from experiments.benchmarks.stpik import problem_b, problem_c
+from taskqp import STPIK
+from taskqp.solvers.damping.base import ConstantDamping, NoDamping, SingularRegionDamping
+from taskqp.solvers.stpik import kernels
+from taskqp.solvers.stpik.levels import LevelRecursion
+
+pytestmark = pytest.mark.skipif(not kernels.available(), reason="numba is not installed")
+
+EPS = np.finfo(float).eps
+
+
+def _situation(rng: np.random.Generator, near_singular: bool):
+    """A level's rows and rates under a random parent (projector of k rows, solution y)."""
+    nv, m, k = 13, int(rng.integers(1, 8)), int(rng.integers(0, 5))
+    rows = rng.normal(size=(m, nv)) * rng.uniform(0.01, 2.0)
+    if near_singular and m > 1:  # two almost parallel rows: s_min from 1e-12 to 1e-1 of s_max
+        rows[-1] = rows[0] * (1.0 + 10 ** rng.uniform(-12, -1))
+    J0 = rng.normal(size=(k, nv))
+    N = np.eye(nv) - np.linalg.pinv(J0) @ J0 if k else None
+    y = rng.normal(size=nv) * 0.1 if k else np.zeros(nv)
+    return rows, rng.normal(size=m), y, N
+
+
+@pytest.mark.parametrize("strategy", [SingularRegionDamping(), NoDamping(), ConstantDamping(0.02)])
+def test_compiled_level_equals_python(strategy):
+    """y and N after one level agree to 1e-10 where cond(A) < 1e3 (the Cholesky fast path's
+    domain) and otherwise to 100 cond(A) eps (the SVD of an ill-conditioned A itself is only
+    that accurate); near-singular levels (parallel rows, s_min down to 1e-12 s_max) included."""
+    rng = np.random.default_rng(7)
+    nv = 13
+    paths = set()
+    for trial in range(150):
+        rows, rates, y, N = _situation(rng, near_singular=trial % 3 == 0)
+        nodes = []
+        for compiled in (False, True):
+            recursion = LevelRecursion(strategy, nv, np.inf, np.full(nv, np.inf), compiled=compiled)
+            nodes.append(recursion.step(0, rows, rates, recursion.root(y, N), True))
+        python, fast = nodes
+        A = rows if N is None else rows @ N
+        s = np.linalg.svd(A, compute_uv=False)
+        cond = s[0] / max(s[-1], 1e-300)
+        tolerance = 1e-10 if cond < 1e3 else 100 * cond * EPS
+        scale = max(1.0, np.abs(python.y).max())
+        assert np.abs(fast.y - python.y).max() <= tolerance * scale, (trial, cond)
+        assert np.abs(fast.N - python.N).max() <= tolerance, (trial, cond)
+        assert fast.damping == pytest.approx(python.damping, abs=1e-12)
+        has = N is not None
+        paths.add(
+            kernels.level_step(
+                rows, rates, y, N if has else np.eye(nv), has, kernels.damping_mode(strategy), True
+            )[3]
+        )
+    assert {1, 2, 3} <= paths  # one row, Cholesky and SVD paths all exercised
+
+
+def test_compiled_stpik_equals_python_on_bench_problems():
+    """Whole STPIK steps (13-DOF UVMS, limits inactive and j = 6 active set-based tasks)."""
+    hierarchy, states = problem_b()
+    with kernels.use_compiled(False):
+        python = STPIK(hierarchy)
+    with kernels.use_compiled(True):
+        compiled = STPIK(hierarchy)
+    assert compiled._recursion.compiled and not python._recursion.compiled
+    for state in states[:16]:
+        np.testing.assert_allclose(compiled.solve(state).zeta, python.solve(state).zeta, rtol=0, atol=1e-10)
+    hierarchy, state = problem_c(6)
+    for search in ("fast", "exhaustive"):
+        with kernels.use_compiled(False):
+            a = STPIK(hierarchy, search=search).solve(state)
+        with kernels.use_compiled(True):
+            b = STPIK(hierarchy, search=search).solve(state)
+        assert a.branch == b.branch
+        np.testing.assert_allclose(b.zeta, a.zeta, rtol=0, atol=1e-10)
+
+
+def test_uncovered_strategy_takes_the_python_path():
+    from taskqp.solvers.damping.strategies import make_damping
+
+    assert kernels.damping_mode(make_damping("deo-walker")) is None
+    recursion = LevelRecursion(make_damping("deo-walker"), 3, 1.0, np.full(3, np.inf), compiled=True)
+    assert recursion._kernel_mode(0) is None
