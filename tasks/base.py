@@ -95,15 +95,39 @@ class EqualityTask(Task):
     def _normalise_target(self, target) -> np.ndarray:
         return as_vector(target, self._value_dim, f"{self.name} target")
 
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        if "error" in cls.__dict__ and "error_from" not in cls.__dict__:
+            # a subclass written against error() alone: error_from defers to it (it reads
+            # the reference itself, so the evaluated ``desired`` is not reused)
+            own_error = cls.__dict__["error"]
+            cls.error_from = lambda self, desired, state, t=0.0: own_error(self, state, t)  # type: ignore[method-assign]
+
     def error(self, state, t: float = 0.0) -> np.ndarray:
         """sigma_tilde = sigma_d - sigma (Eq. 2.42)."""
-        desired, _ = self.reference(t)
+        return self.error_from(self.reference(t)[0], state, t)
+
+    def error_from(self, desired: np.ndarray, state, t: float = 0.0) -> np.ndarray:
+        """sigma_tilde (Eq. 2.42) from the desired value sigma_d(t) the caller already evaluated.
+
+        Subclasses with their own error measure (angles wrapped, quaternion errors) override
+        this, not :meth:`error`, so that a solver evaluating ``reference(t)`` once per step can
+        pass it on.
+
+        Args:
+            desired: sigma_d(t) as ``reference(t)[0]`` gives it.
+            state: the robot state.
+            t: time [s] (read only by tasks that ignore ``desired``).
+
+        Returns:
+            sigma_tilde (dim,) [task units].
+        """
         return desired - self.value(state)
 
     def reference_rate(self, state, t: float = 0.0) -> np.ndarray:
         """sigma_dot_d + K sigma_tilde (Eq. 2.43, 4.6)."""
-        _, rate = self.reference(t)
-        return rate + self.gain * self.error(state, t)
+        desired, rate = self.reference(t)
+        return rate + self.gain * self.error_from(desired, state, t)
 
 
 class Side(Enum):

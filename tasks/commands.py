@@ -92,7 +92,7 @@ class VehicleVelocity(EqualityTask):
                 J[5, 3:6] = euler_rate_matrix(state.rpy)[2]
         return J
 
-    def error(self, state, t: float = 0.0) -> np.ndarray:
+    def error_from(self, desired: np.ndarray, state, t: float = 0.0) -> np.ndarray:
         """Zero: a velocity command has no position error to feed back."""
         return np.zeros(6)
 

@@ -151,8 +151,7 @@ class FrameOrientation(EqualityTask):
     def value_difference(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return rotation_difference(a, b)
 
-    def error(self, state, t: float = 0.0) -> np.ndarray:
-        desired, _ = self.reference(t)
+    def error_from(self, desired: np.ndarray, state, t: float = 0.0) -> np.ndarray:
         return quaternion_error_unchecked(
             desired,
             rotation_to_quaternion_unchecked(
@@ -218,8 +217,7 @@ class FramePose(EqualityTask):
     def value_difference(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.concatenate((a[:3] - b[:3], rotation_difference(a[3:], b[3:])))
 
-    def error(self, state, t: float = 0.0) -> np.ndarray:
-        desired, _ = self.reference(t)
+    def error_from(self, desired: np.ndarray, state, t: float = 0.0) -> np.ndarray:
         p, R = self._pose(state)
         return np.concatenate(
             (desired[:3] - p, quaternion_error_unchecked(desired[3:], rotation_to_quaternion_unchecked(R)))

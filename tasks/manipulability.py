@@ -63,7 +63,7 @@ class ManipulabilityGradient(_ManipulabilityValue, EqualityTask):
         self.frame = frame
         super().__init__(robot, 1, name, 0.0, gain)
 
-    def error(self, state, t: float = 0.0) -> np.ndarray:
+    def error_from(self, desired: np.ndarray, state, t: float = 0.0) -> np.ndarray:
         """||dw/dq||^2: the rate at which w rises along zeta = dw/dq; 0 at a stationary point of w."""
         gradient = self.robot.manipulability_gradient(state, self.frame)
         return np.array([gradient @ gradient])

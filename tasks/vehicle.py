@@ -95,9 +95,8 @@ class _EulerAngles:
 
 
 class _EulerAngleTask(_EulerAngles, EqualityTask):
-    def error(self, state, t: float = 0.0) -> np.ndarray:
+    def error_from(self, desired: np.ndarray, state, t: float = 0.0) -> np.ndarray:
         """sigma_d - sigma wrapped to [-pi, pi): the shorter way round (Eq. 2.42)."""
-        desired, _ = self.reference(t)
         return wrap_angle(desired - self.value(state))
 
 

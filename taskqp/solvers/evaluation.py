@@ -113,8 +113,8 @@ def clik_reference(task: EqualityTask, state, t: float) -> tuple[np.ndarray, flo
     Returns:
         (sigma_dot_d + K sigma_tilde [task units/s], ||sigma_tilde|| [task units]).
     """
-    error = task.error(state, t)
-    _, desired_rate = task.reference(t)
+    desired, desired_rate = task.reference(t)
+    error = task.error_from(desired, state, t)
     return desired_rate + task.gain * error, math.sqrt(error @ error)
 
 

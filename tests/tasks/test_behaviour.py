@@ -162,3 +162,39 @@ def test_tasks_import_without_any_solver():
     """Importing the task library loads no module of the solver package (taskqp)."""
     code = "import sys, tasks; sys.exit(any(m == 'taskqp' or m.startswith('taskqp.') for m in sys.modules))"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def test_a_solver_step_evaluates_the_pose_reference_once(uvms):
+    """The evaluation passes reference(t)'s desired value to error_from: one call per step,
+    and the error equals error(state, t)."""
+    from taskqp import STPIK, Hierarchy
+
+    calls = []
+    state = uvms.state(q=np.full(uvms.n_joints, 0.3))
+    p, R = uvms.frame_pose(state)
+
+    def target(t):
+        calls.append(t)
+        return np.concatenate((p + [0.1 * t, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0])), np.zeros(6)
+
+    task = tasks.EndEffectorPose(uvms, target)
+    solver = STPIK(Hierarchy([task]))
+    calls.clear()  # construction checks the reference once
+    report = solver.solve(state, 0.5)
+    assert calls == [0.5]
+    desired, _ = task.reference(0.5)
+    np.testing.assert_allclose(task.error_from(desired, state, 0.5), task.error(state, 0.5), atol=0)
+    assert report.task_errors[task.name] == pytest.approx(np.linalg.norm(task.error(state, 0.5)))
+
+
+def test_a_task_overriding_only_error_keeps_its_error(uvms):
+    """A subclass written against error() alone: error_from (what solvers call) defers to it."""
+
+    class Offset(tasks.VehicleAttitude):
+        def error(self, state, t=0.0):
+            return np.array([0.25, -0.5])
+
+    task = Offset(uvms)
+    state = uvms.state()
+    np.testing.assert_array_equal(task.error_from(np.zeros(2), state, 0.0), [0.25, -0.5])
+    np.testing.assert_array_equal(task.reference_rate(state, 0.0), task.gain * np.array([0.25, -0.5]))
