@@ -171,7 +171,7 @@ def test_a_solver_step_evaluates_the_pose_reference_once(uvms):
 
     calls = []
     state = uvms.state(q=np.full(uvms.n_joints, 0.3))
-    p, R = uvms.frame_pose(state)
+    p, _ = uvms.frame_pose(state)
 
     def target(t):
         calls.append(t)
