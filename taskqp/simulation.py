@@ -2,7 +2,10 @@
 
 ``simulate(solver, state, duration)`` runs the solver every ``dt`` (10 ms default), integrates
 the state on SE(3) x R^n and logs task values, errors, activation and timings into arrays
-preallocated for the whole run.
+preallocated for the whole run. A solver that takes the control period (HQP's next-step
+constraints) is given the loop's ``dt``. When the solver raises, the steps logged so far are
+not lost: :class:`SimulationError` carries them (``err.log``), or with ``on_error="return"``
+the partial log comes back with ``log.error`` set.
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from robots.validation import as_scalar
-from taskqp.errors import TaskqpError
+from taskqp.errors import SolverError, TaskqpError
 from taskqp.solvers.base import DEFAULT_DT, Solver
 from tasks import SetBasedTask
 
@@ -38,6 +41,24 @@ class SimulationLog:
     active: dict[str, np.ndarray] = field(default_factory=dict)
     thresholds: dict[str, dict] = field(default_factory=dict)
     final_state: object = None
+    #: The solver's error when the run ended early (``on_error="return"``), else None.
+    error: str | None = None
+
+    def truncate(self, steps: int) -> SimulationLog:
+        """Keep the first ``steps`` samples of every array (in place).
+
+        Args:
+            steps: how many samples to keep.
+
+        Returns:
+            This log.
+        """
+        for name in ("t", "zeta", "position", "quaternion", "q", "solve_time", "branches", "scale"):
+            setattr(self, name, getattr(self, name)[:steps])
+        for group in (self.values, self.errors, self.active):
+            for name in group:
+                group[name] = group[name][:steps]
+        return self
 
     @classmethod
     def allocate(cls, steps: int, nv: int, n: int, tasks) -> SimulationLog:
@@ -76,6 +97,11 @@ class SimulationLog:
         np.savez_compressed(path, **arrays)
         return path
 
+    @property
+    def completed(self) -> bool:
+        """False when the solver failed before the end of the run."""
+        return self.error is None
+
     @classmethod
     def load(cls, path: str | Path) -> SimulationLog:
         with np.load(path) as data:
@@ -94,6 +120,19 @@ class SimulationLog:
         return log
 
 
+class SimulationError(SolverError):
+    """The solver failed during :func:`simulate`; ``log`` holds the steps before the failure
+    (``log.final_state`` the state the solver failed at), ``time`` the failure's time [s]."""
+
+    def __init__(self, message: str, log: SimulationLog, time: float) -> None:
+        super().__init__(message)
+        self.log = log
+        self.time = time
+
+
+ON_ERROR = ("raise", "return")
+
+
 def simulate(
     solver: Solver,
     state,
@@ -103,6 +142,7 @@ def simulate(
     on_step: Callable[[float, object], None] | None = None,
     progress: Callable[[int, int, str], None] | None = None,
     label: str = "simulate",
+    on_error: str = "raise",
 ) -> SimulationLog:
     """Run ``solver`` in closed loop on the kinematic model.
 
@@ -115,12 +155,22 @@ def simulate(
             enable or disable tasks).
         progress: ``progress(done, total, label)`` callback.
         label: the progress label.
+        on_error: what a solver exception does: "raise" a :class:`SimulationError` carrying
+            the partial log (the default), or "return" the partial log with ``log.error``.
 
     Returns:
-        The :class:`SimulationLog`; ``log.final_state`` is the state after the last step.
+        The :class:`SimulationLog`; ``log.final_state`` is the state after the last step (the
+        state the solver failed at when it failed).
+
+    Raises:
+        SimulationError: the solver raised (``on_error="raise"``); ``err.log`` the partial log.
     """
     duration = as_scalar(duration, "duration", positive=True)
     dt = as_scalar(dt, "dt", positive=True)
+    if on_error not in ON_ERROR:
+        raise TaskqpError(f"on_error must be one of {ON_ERROR}, got {on_error!r}")
+    if hasattr(solver, "use_control_period"):  # HQP: next-step constraints at the loop's period
+        solver.use_control_period(dt)
     steps = int(round(duration / dt))
     if steps < 1:
         raise TaskqpError(f"duration {duration} s is shorter than one step of {dt} s")
@@ -135,7 +185,15 @@ def simulate(
         t = k * dt
         if on_step is not None:
             on_step(t, state)
-        report = solver.solve(state, t)
+        try:
+            report = solver.solve(state, t)
+        except Exception as err:  # the steps so far are kept (module doc)
+            log.truncate(k)
+            log.final_state = state
+            log.error = f"t = {t:.4g} s (step {k}): {type(err).__name__}: {err}"
+            if on_error == "return":
+                return log
+            raise SimulationError(f"simulate: the solver failed at {log.error}", log, t) from err
         log.t[k] = t
         log.zeta[k] = report.zeta
         log.position[k] = state.position

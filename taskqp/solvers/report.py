@@ -52,12 +52,14 @@ class STPIKReport(SolverReport):
 @dataclass(frozen=True)
 class HQPReport(SolverReport):
     """An HQP step; ``slacks``: each set-based task's slack v [task units/s]; ``qps``: QPs solved;
-    ``iterations`` and ``status``: the backend's, per solved QP."""
+    ``iterations`` and ``status``: the backend's, per solved QP; ``fallbacks``: the levels
+    re-solved cold or on the fallback backend this step (empty when none was needed)."""
 
     slacks: dict[str, float] = field(default_factory=dict)
     qps: int = 0
     iterations: tuple[int, ...] = ()
     status: tuple[str, ...] = ()
+    fallbacks: tuple[str, ...] = ()
 
 
 __all__ = ["HQPReport", "STPIKReport", "SolverReport"]

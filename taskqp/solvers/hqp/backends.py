@@ -240,10 +240,24 @@ class QPSolversBackend(QPBackend):
         return "found" if solution.found else "not found"
 
 
-def make_backend(name: str) -> QPBackend:
-    """A per-level backend by name: "proxqp", "osqp", "clarabel" or "daqp"."""
+def make_backend(name: str, **options) -> QPBackend:
+    """A per-level backend by name: "proxqp", "osqp", "clarabel" or "daqp".
+
+    Args:
+        name: the backend.
+        **options: keyword arguments of :class:`ProxQPBackend` (``eps_abs``, ``max_iter``);
+            the qpsolvers backends take none.
+
+    Returns:
+        The backend.
+    """
     if name == "proxqp":
-        return ProxQPBackend()
+        unknown = set(options) - {"eps_abs", "max_iter"}
+        if unknown:
+            raise TaskqpError(f"proxqp backend options are eps_abs and max_iter, got {sorted(unknown)}")
+        return ProxQPBackend(**options)
+    if options:
+        raise TaskqpError(f"backend {name!r} takes no options, got {sorted(options)}")
     if name in QPSOLVERS_SETTINGS:
         return QPSolversBackend(name)
     require(name)  # raises for unknown names

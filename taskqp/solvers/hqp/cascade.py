@@ -19,8 +19,10 @@ The baseline STPIK is compared with (Kanoun et al. 2011, Escande et al. 2014 sty
 3. a level of set-based tasks only that the solution so far already satisfies changes nothing
    (its slacks are zero and that solution stays the minimum-norm one): it is not solved;
 4. every QP's KKT residuals are checked (they decide, not the backend's status); a
-   warm-started solve that fails the check is redone cold; a backend that still fails raises
-   :class:`SolverError` with the level and its status.
+   warm-started solve that fails the check is redone cold, then once on the fallback backend
+   (``fallback``, default :data:`FALLBACK_BACKENDS`; listed in the report's ``fallbacks``), so
+   one level hitting an iteration limit does not end a long run; a level that still fails
+   raises :class:`SolverError` with the level and its status.
 
 ``backend="daqp-hierarchical"`` solves the whole cascade in one call to DAQP's native
 hierarchical least squares instead (:mod:`taskqp.solvers.hqp.daqp_native`).
@@ -68,6 +70,16 @@ DEFAULT_REGULARIZATION = 1e-9
 RESIDUAL_TOLERANCE = 1e-6
 #: A set-based row closer than this to a bound (rate units) counts as binding.
 BINDING_TOLERANCE = 1e-7
+#: The backend a level's QP is solved on, cold, when the configured backend fails it twice
+#: (warm, then cold): an interior-point method for the active-set/ADMM ones, and the other
+#: way round. daqp-hierarchical falls back to the cascade on this backend.
+FALLBACK_BACKENDS = {
+    "proxqp": "clarabel",
+    "osqp": "clarabel",
+    "daqp": "clarabel",
+    "clarabel": "proxqp",
+    "daqp-hierarchical": "proxqp",
+}
 
 
 class HQP:
@@ -79,7 +91,11 @@ class HQP:
     ``regularization``: rho of the Tikhonov term (> 0). ``weights``: diagonal W (nv,) of the
     regularisation rho zeta^T W zeta (it picks the minimum-W-norm solution, as Eq. 2.41 does
     in STPIK). ``velocity_limits``: bounds on |zeta| (nv,) (default: vehicle unbounded,
-    joints from the arm; np.inf disables).
+    joints from the arm; np.inf disables). ``fallback``: the backend a failing level is
+    re-solved on ("auto": :data:`FALLBACK_BACKENDS`; None: none, the failure raises).
+    ``backend_options``: keyword arguments of the backend (e.g. ``{"max_iter": 200}`` for
+    proxqp). :func:`taskqp.simulate` sets ``dt`` to its control period
+    (:meth:`use_control_period`).
     """
 
     name = "hqp"
@@ -93,12 +109,21 @@ class HQP:
         regularization: float = DEFAULT_REGULARIZATION,
         weights=None,
         velocity_limits=None,
+        fallback: str | None = "auto",
+        backend_options: dict | None = None,
     ) -> None:
         if not isinstance(hierarchy, Hierarchy):
             raise TaskqpError(f"HQP needs a taskqp.Hierarchy, got {type(hierarchy).__name__}")
         if backend not in BACKENDS:
             raise TaskqpError(f"unknown HQP backend {backend!r}; valid backends: {', '.join(BACKENDS)}")
         require(backend)
+        if fallback == "auto":
+            fallback = FALLBACK_BACKENDS[backend]
+        if fallback is not None and (fallback not in BACKENDS or fallback == "daqp-hierarchical"):
+            valid = ", ".join(b for b in BACKENDS if b != "daqp-hierarchical")
+            raise TaskqpError(f"fallback must be 'auto', None or one of {valid}; got {fallback!r}")
+        if backend_options is not None and not isinstance(backend_options, dict):
+            raise TaskqpError(f"backend_options must be a dict of keyword arguments, got {backend_options!r}")
         self.hierarchy = hierarchy
         self.robot = hierarchy.robot
         self.backend = backend
@@ -112,32 +137,64 @@ class HQP:
         self.regularization = rho * w
         self.velocity_limits = velocity_bounds(self.robot, velocity_limits)
         self._native = DAQPHierarchy() if backend == "daqp-hierarchical" else None
-        self._qp_backend = None if self._native is not None else make_backend(backend)
+        self._qp_backend = (
+            None if self._native is not None else make_backend(backend, **(backend_options or {}))
+        )
+        self.fallback = fallback
+        self._fallback_backend = None  # built on first use
+        self._fallbacks: list[str] = []  # this step's fallbacks, for the report
         self._version = hierarchy.version
         self._evaluator = Evaluator(hierarchy, set_based="bounds", dt=self.dt)
+
+    def use_control_period(self, dt: float) -> None:
+        """Take the control period of the loop running this solver (the next-step constraints
+        of set-based tasks assume it; a mismatch lets a task cross its safety threshold).
+
+        Args:
+            dt: the control period [s] (> 0).
+        """
+        dt = as_scalar(dt, "dt", positive=True)
+        if dt != self.dt:
+            self.dt = dt
+            self._evaluator = Evaluator(self.hierarchy, set_based="bounds", dt=dt)
+
+    def _attempts(self):
+        """(name, backend, cold) in the order a level's QP is tried (module doc, point 4)."""
+        if self._qp_backend is not None:
+            yield self.backend, self._qp_backend, False
+            yield self.backend, self._qp_backend, True
+        if self.fallback is not None:
+            if self._fallback_backend is None:
+                self._fallback_backend = make_backend(self.fallback)
+            yield self.fallback, self._fallback_backend, True
 
     # ------------------------------------------------------------------ the cascade
     def _solve_level(self, rows: LevelRows, qp: LevelQP) -> QPResult:
         """One QP with the KKT residual check, which decides: a finite answer within
         RESIDUAL_TOLERANCE is accepted whatever the backend's status (e.g. an iteration limit
-        reached a hair above its own tolerance); a failed warm-started solve is redone cold."""
-        backend = self._qp_backend
-        if backend is None:  # the native hierarchy solves no level QPs
-            raise SolverError(f"HQP backend {self.backend!r} solves no level QPs", level=rows.index)
+        reached a hair above its own tolerance); a failed warm-started solve is redone cold,
+        then on the fallback backend (recorded for the report)."""
         tolerance = RESIDUAL_TOLERANCE * (1.0 + float(np.max(np.abs(qp.g), initial=0.0)))
-        for cold in (False, True):
+        result = None
+        for attempt, (name, backend, cold) in enumerate(self._attempts()):
             result = backend.solve(qp, rows.index, cold=cold)
             if np.all(np.isfinite(result.x)):
                 primal, dual = kkt_residuals(qp, result)
                 if primal <= tolerance and dual <= tolerance:
+                    if attempt:
+                        how = "cold" if name == self.backend else f"fallback {name}"
+                        self._fallbacks.append(f"level {rows.index}: {how} (after {self.backend})")
                     return result
+        if result is None:
+            raise SolverError(f"HQP backend {self.backend!r} solves no level QPs", level=rows.index)
         names = ", ".join(rows.equality_names + rows.set_names)
         detail = f"status {result.status}"
         if np.all(np.isfinite(result.x)):
             primal, dual = kkt_residuals(qp, result)
             detail += f", KKT residuals primal {primal:.2e} dual {dual:.2e} above {tolerance:.1e}"
+        tried = self.backend if self.fallback is None else f"{self.backend} and fallback {self.fallback}"
         raise SolverError(
-            f"HQP level {rows.index} ({names}): backend {self.backend!r} failed: {detail}",
+            f"HQP level {rows.index} ({names}): backend {tried} failed: {detail}",
             level=rows.index,
             status=result.status,
         )
@@ -181,7 +238,10 @@ class HQP:
             raise SolverError(f"HQP backend {self.backend!r} is not DAQP's native hierarchy")
         zeta, status, ok, iterations = self._native.solve(levels, self.weights, self.velocity_limits)
         if not ok or not np.all(np.isfinite(zeta)):
-            raise SolverError(f"HQP: backend 'daqp-hierarchical' failed: status {status}", status=status)
+            if self.fallback is None:
+                raise SolverError(f"HQP: backend 'daqp-hierarchical' failed: status {status}", status=status)
+            self._fallbacks.append(f"hierarchy: cascade on {self.fallback} (daqp-hierarchical: {status})")
+            return self._cascade(levels)
         zeta = np.clip(zeta, -self.velocity_limits, self.velocity_limits)
         return zeta, {
             "status": [status],
@@ -209,6 +269,7 @@ class HQP:
             if self._qp_backend is not None:
                 self._qp_backend.reset()
         evaluation = self._evaluator.evaluate(state, t)
+        self._fallbacks = []
         solve = self._hierarchical if self._native is not None else self._cascade
         zeta, info = solve(evaluation.levels)
         if not np.all(np.isfinite(zeta)):
@@ -231,6 +292,7 @@ class HQP:
             qps=len(info["status"]),
             iterations=tuple(info["iterations"]),
             status=tuple(info["status"]),
+            fallbacks=tuple(self._fallbacks),
         )
 
     @staticmethod
@@ -255,4 +317,9 @@ class HQP:
         return slacks, tuple(binding)
 
 
-__all__ = ["DEFAULT_REGULARIZATION", "HQP", "velocity_bounds"]  # velocity_bounds: re-exported
+__all__ = [
+    "DEFAULT_REGULARIZATION",
+    "FALLBACK_BACKENDS",
+    "HQP",
+    "velocity_bounds",
+]  # velocity_bounds: re-exported

@@ -202,7 +202,7 @@ class _WrongBackend(QPBackend):
 
 def test_residual_check_retries_cold_then_raises_with_level_and_status(jaco2):
     """A backend answer failing the KKT check is retried cold, then raises with level and status."""
-    solver = HQP(Hierarchy([tasks.EndEffectorPosition(jaco2, [0.3, 0.1, 0.6])]))
+    solver = HQP(Hierarchy([tasks.EndEffectorPosition(jaco2, [0.3, 0.1, 0.6])]), fallback=None)
     solver._qp_backend = wrong = _WrongBackend()
     with pytest.raises(SolverError, match="level 0 .*LIED.*KKT residuals") as caught:
         solver.solve(jaco2.state(q=NOMINAL_Q))
