@@ -4,7 +4,7 @@ The same formulas as the Python reference in :mod:`taskqp.solvers.stpik.levels`,
 damping strategies whose factor depends on the level's singular values alone (``none``,
 ``constant``, ``singular-region``, the default). With A = J_i N_{i-1}, m rows, G = A A^T:
 
-- *fast path* (Cholesky), when G - delta^2 I is positive definite, i.e. s_min > delta with
+- *fast path* (Cholesky, explicit loops), when G - delta^2 I is positive definite, i.e. s_min > delta with
   delta = max(epsilon (1 + 1e-6), 1e-3 sqrt(tr G)): A has full row rank, the singular-region
   damping is 0 (s_min >= epsilon), and the damped pseudo-inverse of Eq. (4.8) is
   A^T (G + lambda^2 I)^-1 and the projector update V_r V_r^T = A^T G^-1 A. The 1e-3 bound
@@ -131,22 +131,17 @@ def _cholesky_lower(G: np.ndarray, shift: float) -> tuple[np.ndarray, bool]:
     return L, True
 
 
-def _cholesky_solve(L: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """X with L L^T X = B (B (m, k))."""
+def _forward(L: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Z with L Z = B (L lower triangular (m, m), B (m, k))."""
     m, k = B.shape
-    X = B.copy()
-    for c in range(k):
-        for i in range(m):
-            v = X[i, c]
+    Z = np.empty((m, k))
+    for i in range(m):
+        for c in range(k):
+            v = B[i, c]
             for j in range(i):
-                v -= L[i, j] * X[j, c]
-            X[i, c] = v / L[i, i]
-        for i in range(m - 1, -1, -1):
-            v = X[i, c]
-            for j in range(i + 1, m):
-                v -= L[j, i] * X[j, c]
-            X[i, c] = v / L[i, i]
-    return X
+                v -= L[i, j] * Z[j, c]
+            Z[i, c] = v / L[i, i]
+    return Z
 
 
 def _level_step_py(
@@ -156,9 +151,16 @@ def _level_step_py(
     one row, 2 = Cholesky, 3 = SVD. ``N`` is read only when ``has_projector``; N_i is only
     meaningful when ``need_projector``."""
     m, nv = rows.shape
-    if has_projector:
-        A = rows @ N
-        residual = rates - rows @ y
+    if has_projector:  # A = J N, residual = r - J y
+        A = np.zeros((m, nv))
+        residual = rates.copy()
+        for i in range(m):
+            for k in range(nv):
+                a = rows[i, k]
+                if a != 0.0:
+                    residual[i] -= a * y[k]
+                    for c in range(nv):
+                        A[i, c] += a * N[k, c]
     else:
         A = rows.copy()
         residual = rates.copy()
@@ -172,9 +174,15 @@ def _level_step_py(
         N_new = N - np.outer(v, v) if need_projector else N
         return y_new, N_new, lam, 1
     if m <= nv:
-        G = A @ A.T
+        G = np.empty((m, m))
         trace = 0.0
         for i in range(m):
+            for j in range(i + 1):
+                v = 0.0
+                for c in range(nv):
+                    v += A[i, c] * A[j, c]
+                G[i, j] = v
+                G[j, i] = v
             trace += G[i, i]
         delta = condition * np.sqrt(trace)
         if mode == MODE_SINGULAR_REGION:
@@ -183,26 +191,31 @@ def _level_step_py(
             _, well_conditioned = _cholesky_lower(G, delta * delta)
             if well_conditioned:  # s_min > delta: full row rank, no singular-region damping
                 lam = p1 if mode == MODE_CONSTANT else 0.0
-                L, _ = _cholesky_lower(G, 0.0)
-                if need_projector:
-                    B = np.empty((m, 1 + nv))
-                    B[:, 0] = residual
-                    B[:, 1:] = A
-                else:
-                    B = residual.reshape(m, 1).copy()
-                X = _cholesky_solve(L, B)  # G^-1 [r, A]
-                At = np.ascontiguousarray(A.T)
-                if lam > 0.0:  # the damped step: (G + lambda^2 I)^-1 r
-                    L_damped, _ = _cholesky_lower(G, -lam * lam)
-                    step = At @ np.ascontiguousarray(
-                        _cholesky_solve(L_damped, residual.reshape(m, 1).copy())[:, 0]
-                    )
-                else:
-                    step = At @ np.ascontiguousarray(X[:, 0])
-                y_new = y + step
+                # G = L L^T; Z = L^-1 A, w = L^-1 r: A^+ r = Z^T w, A^+ A = Z^T Z
+                L, _ = _cholesky_lower(G if lam == 0.0 else G + lam * lam * np.eye(m), 0.0)
+                Z = _forward(L, A)
+                w = _forward(L, residual.reshape(m, 1))
+                y_new = y.copy()
+                for c in range(nv):
+                    v = 0.0
+                    for i in range(m):
+                        v += Z[i, c] * w[i, 0]
+                    y_new[c] += v
                 if not need_projector:
                     return y_new, N, lam, 2
-                return y_new, N - At @ np.ascontiguousarray(X[:, 1:]), lam, 2
+                if lam > 0.0:  # the projector takes the undamped G
+                    L, _ = _cholesky_lower(G, 0.0)
+                    Z = _forward(L, A)
+                N_new = N.copy()
+                for a in range(nv):
+                    for b in range(a, nv):
+                        v = 0.0
+                        for i in range(m):
+                            v += Z[i, a] * Z[i, b]
+                        N_new[a, b] -= v
+                        if b != a:
+                            N_new[b, a] -= v
+                return y_new, N_new, lam, 2
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
     lam = _damping(mode, p1, p2, s[s.size - 1])
     gamma = U.T @ residual
@@ -229,7 +242,7 @@ if numba is not None:
     # the helpers rebound to their compiled versions: the kernel calls them by these names
     _damping = _njit(_damping)
     _cholesky_lower = _njit(_cholesky_lower)
-    _cholesky_solve = _njit(_cholesky_solve)
+    _forward = _njit(_forward)
     _level_step = _njit(_level_step_py)
 else:  # pragma: no cover
     _level_step = _level_step_py
