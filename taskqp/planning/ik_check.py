@@ -20,10 +20,12 @@ from taskqp.solvers.base import Solver, make_solver
 
 @dataclass(frozen=True)
 class IKCheckConfig:
-    """``dt`` simulation step [s]; ``settle`` time after r(t) ends [s]; tolerances: tracking
-    error during the motion and at the goal [m], depth past a safety threshold [m or rad]."""
+    """``dt`` simulation step [s] (the thesis' 10 ms control step; 0.1 s, the default before,
+    gives a different verdict on a few percent of random problems); ``settle`` time after r(t)
+    ends [s]; tolerances: tracking error during the motion and at the goal [m], depth past a
+    safety threshold [m or rad]."""
 
-    dt: float = 0.1
+    dt: float = 0.01
     settle: float = 0.5
     tracking_tolerance: float = 0.04
     goal_tolerance: float = 0.01

@@ -22,7 +22,7 @@ from ctypes import c_int
 import numpy as np
 
 from taskqp.solvers.hqp.backends import require
-from taskqp.solvers.hqp.problem import LevelRows, minimum_norm_rows
+from taskqp.solvers.hqp.problem import LevelRows
 
 #: DAQP's infinity (its bounds are finite numbers).
 DAQP_INF = 1e30
@@ -49,8 +49,67 @@ def exit_status(flag: int) -> str:
     return f"{EXIT_FLAGS.get(flag, 'unknown')} (exitflag {flag})"
 
 
+class _Template:
+    """DAQP's problem for one layout of the hierarchy (rows per level), preallocated: a step
+    writes only what changes (the equality Jacobians in the y definitions, the set-based rows,
+    the reference rates and rate bounds) into the arrays, in place."""
+
+    def __init__(self, layout: tuple[tuple[int, int], ...], weights: np.ndarray, limits: np.ndarray) -> None:
+        nv = weights.size
+        m_total = sum(m for m, _ in layout)
+        n_y = m_total + nv
+        n = nv + n_y
+        self.layout, self.nv, self.n_y = layout, nv, n_y
+        rows = nv + n_y + sum(m + k for m, k in layout) + nv
+        # the first nv rows of the bounds are DAQP's simple bounds on zeta: A starts after them
+        self.A = np.zeros((rows - nv, n))
+        self.bupper = np.zeros(rows)
+        self.blower = np.zeros(rows)
+        self.sense = np.zeros(rows, dtype=c_int)
+        self.H = DAQP_REGULARIZATION * np.eye(n)
+        self.f = np.zeros(n)
+        bound = np.minimum(limits, DAQP_INF)
+        self.bupper[:nv], self.blower[:nv] = bound, -bound  # level 0: the velocity bounds
+        # level 1: y = [A zeta; W^(1/2) zeta] (equalities); the A rows are written per step
+        self.A[:n_y, nv:] = np.eye(n_y)
+        self.A[m_total:n_y, :nv] = -np.diag(np.sqrt(weights))
+        self.sense[nv : nv + n_y] = 5
+        ends = [nv, nv + n_y]
+        self.equality_slices, self.set_slices = [], []
+        row, offset = nv + n_y, 0
+        for m, k in (*layout, (nv, 0)):  # the hierarchy's levels, then the minimum-norm level
+            self.A[row - nv : row - nv + m, nv + offset : nv + offset + m] = np.eye(m)
+            self.equality_slices.append(slice(row, row + m))
+            self.set_slices.append(slice(row + m, row + m + k))
+            row += m + k
+            offset += m
+            ends.append(row)
+        self.break_points = np.array(ends, dtype=np.intc)
+
+    def fill(self, levels: tuple[LevelRows, ...]) -> None:
+        """Write this step's rows and bounds (the levels must have the template's layout)."""
+        nv, A, upper, lower = self.nv, self.A, self.bupper, self.blower
+        row = 0  # the y definitions' rows of A, level by level
+        for index, rows in enumerate(levels):
+            m = rows.m
+            if m:
+                np.negative(rows.A, out=A[row : row + m, :nv])
+                eq = self.equality_slices[index]
+                upper[eq] = rows.r
+                lower[eq] = rows.r
+                row += m
+            if rows.k:
+                rs = self.set_slices[index]
+                A[rs.start - nv : rs.stop - nv, :nv] = rows.C
+                np.minimum(rows.upper, DAQP_INF, out=upper[rs])
+                np.maximum(rows.lower, -DAQP_INF, out=lower[rs])
+
+
 class DAQPHierarchy:
-    """Builds and solves the single hierarchical problem; ``solve`` returns (zeta, status, ok)."""
+    """Builds and solves the single hierarchical problem; ``solve`` returns (zeta, status, ok).
+
+    The problem is built in place in a :class:`_Template` kept while the hierarchy's layout
+    (rows per level), the weights and the velocity limits stay the same."""
 
     name = "daqp-hierarchical"
 
@@ -59,37 +118,27 @@ class DAQPHierarchy:
         import daqp
 
         self._daqp = daqp
+        self._template: _Template | None = None
+        self._key: tuple | None = None
 
     def problem(self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray):
-        """(H, f, A, bupper, blower, sense, break_points) of DAQP's problem (module doc)."""
-        nv = weights.size
+        """(H, f, A, bupper, blower, sense, break_points) of DAQP's problem (module doc); the
+        arrays are the template's, overwritten by the next call."""
         levels = tuple(rows for rows in levels if rows.m or rows.k)
-        # y = [A zeta (the equality tasks' rates); W^(1/2) zeta (for the minimum-norm level)]
-        A_y = np.vstack([rows.A for rows in levels] + [np.diag(np.sqrt(weights))])
-        n_y = A_y.shape[0]
-        n = nv + n_y
-        blocks = [np.hstack((-A_y, np.eye(n_y)))]
-        upper, lower = [np.zeros(n_y)], [np.zeros(n_y)]
-        ends = [nv, nv + n_y]  # bounds level, then the y definitions
-        offset = 0
-        for rows in (*levels, minimum_norm_rows(nv, len(levels))):
-            m = rows.m if rows.index < len(levels) else nv
-            block = np.zeros((m + rows.k, n))
-            block[:m, nv + offset : nv + offset + m] = np.eye(m)
-            block[m:, :nv] = rows.C
-            offset += m
-            blocks.append(block)
-            r = rows.r if rows.m == m else np.zeros(m)
-            upper += [r, rows.upper]
-            lower += [r, rows.lower]
-            ends.append(ends[-1] + m + rows.k)
-        bound = np.minimum(limits, DAQP_INF)
-        bupper = np.minimum(np.concatenate([bound, *upper]), DAQP_INF)
-        blower = np.maximum(np.concatenate([-bound, *lower]), -DAQP_INF)
-        sense = np.zeros(bupper.size, dtype=c_int)
-        sense[nv : nv + n_y] = 5  # equality: the definitions of y
-        H = DAQP_REGULARIZATION * np.eye(n)
-        return H, np.zeros(n), np.vstack(blocks), bupper, blower, sense, np.array(ends, dtype=np.intc)
+        layout = tuple((rows.m, rows.k) for rows in levels)
+        template = self._template
+        if (
+            template is None
+            or self._key is None
+            or self._key[0] != layout
+            or not np.array_equal(self._key[1], weights)
+            or not np.array_equal(self._key[2], limits)
+        ):
+            template = self._template = _Template(layout, weights, limits)
+            self._key = (layout, weights.copy(), limits.copy())
+        template.fill(levels)
+        t = template
+        return t.H, t.f, t.A, t.bupper, t.blower, t.sense, t.break_points
 
     def solve(
         self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray
