@@ -7,6 +7,11 @@ joint 4's limit at work along a closed-loop run; every solver steps through the 
 sequence (interleaved calls, so machine noise hits every solver alike). ``ratio`` is the solver's
 median over STPIK's (fast search, default damping) timed in the same interleaved group; the
 slow backends (osqp, clarabel: ~ms a step) form a second group with fewer repeats.
+
+``daqp-raw``: DAQP's own solve of the same problems daqp-hierarchical builds (prebuilt, one
+per state), timed in the first group; ``ratio_to_raw`` = daqp-hierarchical's median over it
+(the target: <= 1.6), i.e. what evaluating the tasks, building the problem and the report
+add around the solver.
 """
 
 from __future__ import annotations
@@ -14,16 +19,50 @@ from __future__ import annotations
 from experiments.benchmarks.problems import bench_problems
 from taskqp import HQP, STPIK
 from taskqp.solvers.hqp.backends import BACKENDS
+from taskqp.solvers.hqp.daqp_native import DAQP_TOLERANCE
 from taskqp.tools.registry import Benchmark
 from taskqp.tools.timing import summarize, time_calls
 
 #: The slow backends (interior-point / ADMM, ~ms a step) get fewer repeats so the bench stays short.
 SLOW_BACKENDS = ("osqp", "clarabel")
 SLOW_REPEAT_FRACTION = 0.25
+#: The issue's target for daqp-hierarchical over its raw DAQP solve.
+TARGET_RAW_RATIO = 1.6
+
+
+def raw_daqp(problem, solver: HQP):
+    """A callable solving, in turn, DAQP's prebuilt problem of each of the problem's states."""
+    native = solver._native
+    if native is None:
+        raise ValueError("raw_daqp needs the daqp-hierarchical backend")
+    prebuilt = []
+    for state in problem.states:
+        levels = solver._evaluator.evaluate(state, 0.0).levels
+        prebuilt.append([a.copy() for a in native.problem(levels, solver.weights, solver.velocity_limits)])
+    count = [0]
+
+    def solve():
+        H, f, A, bupper, blower, sense, break_points = prebuilt[count[0] % len(prebuilt)]
+        count[0] += 1
+        return native._daqp.solve(
+            H,
+            f,
+            A,
+            bupper,
+            blower,
+            sense,
+            break_points=break_points,
+            primal_tol=DAQP_TOLERANCE,
+            dual_tol=DAQP_TOLERANCE,
+        )
+
+    return solve
 
 
 def _time(problem, solvers: dict, repeat: int) -> dict[str, dict[str, float]]:
     calls = {name: problem.cycling(solver) for name, solver in solvers.items()}
+    if "hqp-daqp-hierarchical" in solvers:
+        calls["daqp-raw"] = raw_daqp(problem, solvers["hqp-daqp-hierarchical"])
     return {name: summarize(samples) for name, samples in time_calls(calls, repeat=repeat).items()}
 
 
@@ -51,6 +90,9 @@ def run(repeat: int) -> list[dict]:
                         "ratio_to_stpik": stats["median_us"] / timings["stpik"]["median_us"],
                     }
                 )
+                if name == "hqp-daqp-hierarchical":
+                    rows[-1]["ratio_to_raw"] = stats["median_us"] / timings["daqp-raw"]["median_us"]
+                    rows[-1]["target"] = f"ratio_to_raw <= {TARGET_RAW_RATIO:g}"
     return rows
 
 

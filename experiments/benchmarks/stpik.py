@@ -5,10 +5,12 @@ end-effector pose + vehicle attitude (both on states along a motion, limits inac
 normal operation); (c) the UVMS with j = 0..10 *active* set-based tasks (joint limits and
 obstacle distances, each on its own level above the end-effector pose; alternately past
 their safety threshold and inside their activation zone), exhaustive tree vs fast search.
-Targets: (b) < 100 us median, (c) fast < 1 ms at j = 10. Absolute times are measured with
-the solver alone; the ratios (speedup, STPIK over HQP) from interleaved runs. (a) and (b) also time HQP on
-proxsuite in the same run and print STPIK's median as a ratio to it (``taskqp bench hqp``
-compares every backend).
+Targets: (b) <= 15 us median, (c) fast <= 150 us at j = 10. Absolute times are measured with
+the solver alone; the ratios (speedup, STPIK over HQP, compiled over Python) from interleaved
+runs. Every STPIK row is timed with the compiled level kernel (taskqp.solvers.stpik.kernels,
+the default) and beside it with the Python reference path (``python_*`` columns). (a) and (b)
+also time HQP on proxsuite in the same run and print STPIK's median as a ratio to it
+(``taskqp bench hqp`` compares every backend).
 """
 
 from __future__ import annotations
@@ -19,9 +21,12 @@ import robots
 import tasks
 from experiments.kinematic.kinematics_demo import default_uvms
 from taskqp import HQP, STPIK, Hierarchy
+from taskqp.solvers.stpik import kernels
 from taskqp.tools.registry import Benchmark
 from taskqp.tools.timing import summarize, time_calls
 
+#: The issue's targets [us]: (b) median, (c) fast search at j = 10.
+TARGET_B_US, TARGET_C10_US = 15.0, 150.0
 #: The exhaustive tree at j active tasks costs ~2^j leaves: fewer repeats there.
 EXHAUSTIVE_REPEAT_CAP = {7: 40, 8: 20, 9: 10, 10: 5}
 START_Q = np.array([0.0, 0.8, 0.0, 1.6, 0.0, 0.8, 0.0])
@@ -93,24 +98,35 @@ def run(repeat: int) -> list[dict]:
         ("(b) UVMS 7 limits + EE pose + attitude", problem_b()),
     ):
         stpik, hqp = STPIK(hierarchy), HQP(hierarchy, backend="proxqp")
+        with kernels.use_compiled(False):
+            python = STPIK(hierarchy)
 
         def cycling(solver):
             counter = iter(range(10**9))
             return lambda: solver.solve(states[next(counter) % len(states)])
 
         alone = time_calls({"stpik": cycling(stpik)}, repeat=repeat)["stpik"]
-        # the ratio from an interleaved run: both see the same machine noise (and each other's cache traffic)
-        paired = time_calls({"stpik": cycling(stpik), "hqp": cycling(hqp)}, repeat=repeat)
+        # the ratios from interleaved runs: both see the same machine noise (and each other's cache traffic)
+        paired = time_calls(
+            {"stpik": cycling(stpik), "python": cycling(python), "hqp": cycling(hqp)}, repeat=repeat
+        )
         row = {"case": label, "j_active": 0, **{f"stpik_{k}": v for k, v in summarize(alone).items()}}
+        row["python_median_us"] = summarize(paired["python"])["median_us"]
+        row["compiled_over_python"] = summarize(paired["stpik"])["median_us"] / row["python_median_us"]
         row["hqp_proxqp_median_us"] = summarize(paired["hqp"])["median_us"]
         row["stpik_over_hqp"] = summarize(paired["stpik"])["median_us"] / row["hqp_proxqp_median_us"]
-        row["target"] = "< 100 us" if label.startswith("(b)") else ""
+        row["target"] = f"<= {TARGET_B_US:g} us" if label.startswith("(b)") else ""
         rows.append(row)
     for j in range(0, 11):
         hierarchy, state = problem_c(j)
         fast, exhaustive = STPIK(hierarchy, search="fast"), STPIK(hierarchy, search="exhaustive")
+        with kernels.use_compiled(False):
+            python = STPIK(hierarchy, search="fast")
         reps = max(min(repeat, EXHAUSTIVE_REPEAT_CAP.get(j, repeat)), 3)
         alone = time_calls({"fast": lambda: fast.solve(state)}, repeat=repeat)["fast"]
+        versus = time_calls(
+            {"fast": lambda: fast.solve(state), "python": lambda: python.solve(state)}, repeat=repeat
+        )
         paired = time_calls(
             {"fast": lambda: fast.solve(state), "exhaustive": lambda: exhaustive.solve(state)}, repeat=reps
         )
@@ -120,13 +136,16 @@ def run(repeat: int) -> list[dict]:
                 "case": "(c) UVMS active set-based",
                 "j_active": len(f.active),
                 "fast_median_us": summarize(alone)["median_us"],
+                "python_fast_median_us": summarize(versus["python"])["median_us"],
+                "compiled_over_python": summarize(versus["fast"])["median_us"]
+                / summarize(versus["python"])["median_us"],
                 "exhaustive_median_us": summarize(paired["exhaustive"])["median_us"],
                 "speedup": summarize(paired["exhaustive"])["median_us"]
                 / summarize(paired["fast"])["median_us"],
                 "leaves_fast": f.branches_evaluated,
                 "leaves_exhaustive": e.branches_evaluated,
                 "same_branch": f.branch == e.branch,
-                "target": "fast < 1000 us" if j == 10 else "",
+                "target": f"fast <= {TARGET_C10_US:g} us" if j == 10 else "",
             }
         )
     return rows
