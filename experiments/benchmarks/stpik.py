@@ -101,14 +101,22 @@ def run(repeat: int) -> list[dict]:
         with kernels.use_compiled(False):
             python = STPIK(hierarchy)
 
-        def cycling(solver):
+        def cycling(solver, sequence=states):
             counter = iter(range(10**9))
-            return lambda: solver.solve(states[next(counter) % len(states)])
+            return lambda: solver.solve(sequence[next(counter) % len(sequence)])
 
+        # each solver its own (equal) state objects: the robot caches the kinematics of the
+        # last state, and a solver called right after another on the same object would skip it
+        python_states, hqp_states = _states(hierarchy.robot, len(states)), _states(hierarchy.robot, len(states))
         alone = time_calls({"stpik": cycling(stpik)}, repeat=repeat)["stpik"]
         # the ratios from interleaved runs: both see the same machine noise (and each other's cache traffic)
         paired = time_calls(
-            {"stpik": cycling(stpik), "python": cycling(python), "hqp": cycling(hqp)}, repeat=repeat
+            {
+                "stpik": cycling(stpik),
+                "python": cycling(python, python_states),
+                "hqp": cycling(hqp, hqp_states),
+            },
+            repeat=repeat,
         )
         row = {"case": label, "j_active": 0, **{f"stpik_{k}": v for k, v in summarize(alone).items()}}
         row["python_median_us"] = summarize(paired["python"])["median_us"]

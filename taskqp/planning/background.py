@@ -16,6 +16,7 @@ from taskqp.planning.global_planner import GlobalPlanner, PlannerConfig
 from taskqp.planning.replanning import Observation, ReplanConfig, Replanner, Reply
 from taskqp.planning.suite import TaskSuite
 from taskqp.planning.trajectory import Trajectory
+from taskqp.solvers.stpik.kernels import warm_up
 
 #: Seconds the child waits for a message before checking that its parent is alive.
 IDLE_POLL_S = 1.0
@@ -31,6 +32,7 @@ def _serve(robot_factory, suite, planner_config, replan_config, goal, requests, 
     start-up payload stays small)."""
     try:
         planner = GlobalPlanner(robot_factory(), suite, planner_config)
+        warm_up()  # load STPIK's compiled kernel now, not inside the first re-plan's timing
         initial = requests.get(timeout=INITIAL_TIMEOUT_S)
         replanner = Replanner(planner, goal, initial, replan_config)
         replies.put("ready")

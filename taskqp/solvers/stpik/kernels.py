@@ -290,11 +290,14 @@ def level_step(
 
 
 def warm_up() -> None:
-    """Compile (or load from the cache) the kernel's specialisations for float64 arrays."""
+    """Compile (or load from the cache) the kernel's specialisations: float64 arrays, the rows
+    writable or read-only (a task's constant Jacobian, e.g. a joint limit's, is read-only)."""
     nv = 3
     eye = np.eye(nv)
-    for m in (1, 2):
-        level_step(np.ones((m, nv)) + eye[:m], np.ones(m), np.zeros(nv), eye, True, (2, 0.04, 0.04), True)
+    for read_only in (False, True):
+        rows = np.ones((2, nv)) + eye[:2]
+        rows.setflags(write=not read_only)
+        level_step(rows, np.ones(2), np.zeros(nv), eye, True, (2, 0.04, 0.04), True)
 
 
 __all__ = [
