@@ -17,9 +17,8 @@ add around the solver.
 from __future__ import annotations
 
 from experiments.benchmarks.problems import bench_problems
-from taskqp import HQP, STPIK
+from taskqp import HQP, STPIK, TaskqpError
 from taskqp.solvers.hqp.backends import BACKENDS
-from taskqp.solvers.hqp.daqp_native import DAQP_TOLERANCE
 from taskqp.tools.registry import Benchmark
 from taskqp.tools.timing import summarize, time_calls
 
@@ -34,7 +33,7 @@ def raw_daqp(problem, solver: HQP):
     """A callable solving, in turn, DAQP's prebuilt problem of each of the problem's states."""
     native = solver._native
     if native is None:
-        raise ValueError("raw_daqp needs the daqp-hierarchical backend")
+        raise TaskqpError("raw_daqp needs an HQP on the daqp-hierarchical backend")
     prebuilt = []
     for state in problem.states:
         levels = solver._evaluator.evaluate(state, 0.0).levels
@@ -42,19 +41,9 @@ def raw_daqp(problem, solver: HQP):
     count = [0]
 
     def solve():
-        H, f, A, bupper, blower, sense, break_points = prebuilt[count[0] % len(prebuilt)]
+        problem_now = prebuilt[count[0] % len(prebuilt)]
         count[0] += 1
-        return native._daqp.solve(
-            H,
-            f,
-            A,
-            bupper,
-            blower,
-            sense,
-            break_points=break_points,
-            primal_tol=DAQP_TOLERANCE,
-            dual_tol=DAQP_TOLERANCE,
-        )
+        return native.solve_problem(problem_now)
 
     return solve
 

@@ -140,12 +140,17 @@ class DAQPHierarchy:
         t = template
         return t.H, t.f, t.A, t.bupper, t.blower, t.sense, t.break_points
 
-    def solve(
-        self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray
-    ) -> tuple[np.ndarray, str, bool, int]:
-        """(zeta, status, ok, iterations) for the evaluated levels."""
-        H, f, A, bupper, blower, sense, break_points = self.problem(levels, weights, limits)
-        x, _, flag, info = self._daqp.solve(
+    def solve_problem(self, problem: tuple) -> tuple:
+        """DAQP's own solve of a built :meth:`problem` (what ``taskqp bench hqp`` times raw).
+
+        Args:
+            problem: (H, f, A, bupper, blower, sense, break_points).
+
+        Returns:
+            daqp.solve's (x, fval, exitflag, info).
+        """
+        H, f, A, bupper, blower, sense, break_points = problem
+        return self._daqp.solve(
             H,
             f,
             A,
@@ -156,6 +161,12 @@ class DAQPHierarchy:
             primal_tol=DAQP_TOLERANCE,
             dual_tol=DAQP_TOLERANCE,
         )
+
+    def solve(
+        self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray
+    ) -> tuple[np.ndarray, str, bool, int]:
+        """(zeta, status, ok, iterations) for the evaluated levels."""
+        x, _, flag, info = self.solve_problem(self.problem(levels, weights, limits))
         nv = weights.size
         return (
             np.asarray(x[:nv], dtype=float).copy(),
