@@ -107,7 +107,10 @@ def run(repeat: int) -> list[dict]:
 
         # each solver its own (equal) state objects: the robot caches the kinematics of the
         # last state, and a solver called right after another on the same object would skip it
-        python_states, hqp_states = _states(hierarchy.robot, len(states)), _states(hierarchy.robot, len(states))
+        python_states, hqp_states = (
+            _states(hierarchy.robot, len(states)),
+            _states(hierarchy.robot, len(states)),
+        )
         alone = time_calls({"stpik": cycling(stpik)}, repeat=repeat)["stpik"]
         # the ratios from interleaved runs: both see the same machine noise (and each other's cache traffic)
         paired = time_calls(
