@@ -8,7 +8,8 @@ their safety threshold and inside their activation zone), exhaustive tree vs fas
 Targets: (b) <= 15 us median, (c) fast <= 150 us at j = 10. Absolute times are measured with
 the solver alone; the ratios (speedup, STPIK over HQP, compiled over Python) from interleaved
 runs. Every STPIK row is timed with the compiled level kernel (taskqp.solvers.stpik.kernels,
-the default) and beside it with the Python reference path (``python_*`` columns). (a) and (b)
+the default) and beside it with the Python reference path (``python_*`` columns: alone;
+``compiled_over_python`` from the interleaved run). (a) and (b)
 also time HQP on proxsuite in the same run and print STPIK's median as a ratio to it
 (``taskqp bench hqp`` compares every backend).
 """
@@ -122,8 +123,11 @@ def run(repeat: int) -> list[dict]:
             repeat=repeat,
         )
         row = {"case": label, "j_active": 0, **{f"stpik_{k}": v for k, v in summarize(alone).items()}}
-        row["python_median_us"] = summarize(paired["python"])["median_us"]
-        row["compiled_over_python"] = summarize(paired["stpik"])["median_us"] / row["python_median_us"]
+        python_alone = time_calls({"python": cycling(python, python_states)}, repeat=repeat)["python"]
+        row["python_median_us"] = summarize(python_alone)["median_us"]
+        row["compiled_over_python"] = (
+            summarize(paired["stpik"])["median_us"] / summarize(paired["python"])["median_us"]
+        )
         row["hqp_proxqp_median_us"] = summarize(paired["hqp"])["median_us"]
         row["stpik_over_hqp"] = summarize(paired["stpik"])["median_us"] / row["hqp_proxqp_median_us"]
         row["target"] = f"<= {TARGET_B_US:g} us" if label.startswith("(b)") else ""
