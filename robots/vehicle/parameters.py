@@ -17,6 +17,15 @@ from robots.rotations import skew
 from robots.validation import as_matrix, as_scalar, as_vector
 from robots.vehicle.hull import BLUEROV2_HEAVY_HULL, GIRONA500_HULL, REXROV_HULL, Hull
 
+#: Reference-velocity limits |nu| [u, v, w m/s, p, q, r rad/s] of a vehicle with none of its own
+#: (e.g. the kinematic default robots.body.RigidBody), which the solvers apply when given no
+#: limits (taskqp.solvers.base.velocity_bounds). 0.3 m/s and 0.3 rad/s: a third or less of the
+#: top speeds of the small presets below, the range of ROV station-keeping and intervention
+#: speeds (the thesis' ROBUST field trials move the vehicle at a few tenths of a m/s), so no
+#: solver is rewarded for driving the vehicle at 1.5 m/s in a test tank.
+GENERIC_VELOCITY_LIMITS = np.array([0.3, 0.3, 0.3, 0.3, 0.3, 0.3])
+GENERIC_VELOCITY_LIMITS.setflags(write=False)
+
 
 @dataclass(frozen=True, eq=False)
 class VehicleParameters:
@@ -42,6 +51,9 @@ class VehicleParameters:
     gravity: float = 9.81
     #: The body's shape for drawing (robots.vehicle.hull), geometry only.
     hull: Hull | None = None
+    #: Reference-velocity limits |nu| (6,) [m/s, rad/s] the solvers apply by default (each
+    #: preset documents its own; None: GENERIC_VELOCITY_LIMITS).
+    velocity_limits: np.ndarray | None = None
     #: M_RB + M_A and its inverse, computed at construction.
     mass_matrix: np.ndarray = field(init=False, repr=False)
     mass_matrix_inverse: np.ndarray = field(init=False, repr=False)
@@ -67,6 +79,12 @@ class VehicleParameters:
             if np.any(values < 0.0):
                 raise TaskqpError(f"{self.name}.{label} must be >= 0 (damping opposes motion), got {values}")
             set_(self, label, values)
+        if self.velocity_limits is not None:
+            limits = as_vector(self.velocity_limits, 6, f"{self.name}.velocity_limits")
+            if np.any(~(limits > 0.0)):
+                raise TaskqpError(f"{self.name}.velocity_limits must be > 0 (inf allowed), got {limits}")
+            limits.setflags(write=False)
+            set_(self, "velocity_limits", limits)
         mass_matrix = self.rigid_body_mass_matrix + self.added_mass
         if np.linalg.eigvalsh(mass_matrix).min() <= 0.0:
             raise TaskqpError(f"{self.name}: M_RB + M_A must be positive definite")
@@ -112,6 +130,8 @@ def bluerov2_heavy() -> VehicleParameters:
 
     von Benzon, Sørensen, Uth, Ouerghi, Pedersen, "An Open-Source Benchmark Simulator:
     Control of a BlueROV2 Underwater Robot", J. Mar. Sci. Eng. 10 (2022) 1898, Table A1.
+    Velocity limits: 0.5 m/s surge/sway/heave (a third of Blue Robotics' 1.5 m/s top forward
+    speed), 0.5 rad/s roll/pitch/yaw (a slow, controlled rotation for a 0.46 m frame).
     """
     return VehicleParameters(
         name="BlueROV2 Heavy",
@@ -127,6 +147,7 @@ def bluerov2_heavy() -> VehicleParameters:
         rho=1000.0,
         gravity=9.82,
         hull=BLUEROV2_HEAVY_HULL,
+        velocity_limits=np.array([0.5, 0.5, 0.5, 0.5, 0.5, 0.5]),
     )
 
 
@@ -140,7 +161,9 @@ def rexrov() -> VehicleParameters:
     """RexROV, a work-class ROV (uuv_simulator, ``rexrov_base.xacro`` and ``rexrov.gazebo.xacro``,
     after Berg 2012, SF 30k). The source frame is ROS x-forward/z-up; here re-expressed in NED
     body axes. The source flags the hull neutrally buoyant, so the volume is m / rho; its centre
-    of buoyancy (0, 0, 0.05) m up becomes z_B = -0.05 m."""
+    of buoyancy (0, 0, 0.05) m up becomes z_B = -0.05 m. Velocity limits: 0.5 m/s surge/sway,
+    0.3 m/s heave, 0.2 rad/s roll/pitch/yaw (a work-class ROV of ~1.9 t tops out near 1.5 m/s,
+    3 kn; rotation kept slow for its 2.6 m hull)."""
     rho = 1028.0
     mass = 1862.87
     inertia = np.array([[525.39, 1.44, 33.41], [1.44, 794.20, 2.6], [33.41, 2.6, 691.23]])
@@ -169,13 +192,16 @@ def rexrov() -> VehicleParameters:
         rho=rho,
         gravity=9.81,
         hull=REXROV_HULL,
+        velocity_limits=np.array([0.5, 0.5, 0.3, 0.2, 0.2, 0.2]),
     )
 
 
 def girona500() -> VehicleParameters:
     """Girona 500 (UWSim/uji-ros-pkg ``dynamics_g500.yaml``): m 98 kg, I 8 kg m^2, z_G 0.05 m,
     buoyancy of a 0.286 m-radius sphere centred at the origin, translational added mass 49 kg.
-    Crude, but of the size class of the thesis' ROBUST vehicle."""
+    Crude, but of the size class of the thesis' ROBUST vehicle. Velocity limits: 0.5 m/s
+    surge/sway/heave (half its published ~1 m/s, 2 kn, top speed; Ribas et al. 2012), 0.3 rad/s
+    rotation (it is passively stable in roll and pitch)."""
     radius = 0.286
     return VehicleParameters(
         name="Girona 500",
@@ -191,10 +217,25 @@ def girona500() -> VehicleParameters:
         rho=1000.0,
         gravity=9.81,
         hull=GIRONA500_HULL,
+        velocity_limits=np.array([0.5, 0.5, 0.5, 0.3, 0.3, 0.3]),
     )
 
 
 PRESETS = {"bluerov2_heavy": bluerov2_heavy, "rexrov": rexrov, "girona500": girona500}
+
+
+def default_velocity_limits(vehicle) -> np.ndarray:
+    """A vehicle's reference-velocity limits: its own (VehicleParameters.velocity_limits) or
+    GENERIC_VELOCITY_LIMITS.
+
+    Args:
+        vehicle: a VehicleParameters, a robots.body.RigidBody or anything else (None allowed).
+
+    Returns:
+        (6,) [u, v, w m/s, p, q, r rad/s].
+    """
+    limits = getattr(vehicle, "velocity_limits", None)
+    return np.array(GENERIC_VELOCITY_LIMITS if limits is None else limits, dtype=float)
 
 
 def vehicle_preset(name: str) -> VehicleParameters:

@@ -68,6 +68,9 @@ def robust_auv() -> VehicleParameters:
         quadratic_damping=np.array([45.0, 620.0, 740.0, 60.0, 150.0, 150.0]),
         rho=RHO_SEA,
         gravity=9.81,
+        # 0.5 m/s surge (half the ~1 m/s of a 250 kg three-torpedo AUV), 0.3 m/s sway/heave
+        # (broadside through the frame), 0.3 rad/s rotation: the range of the thesis' trials.
+        velocity_limits=np.array([0.5, 0.3, 0.3, 0.3, 0.3, 0.3]),
     )
 
 

@@ -70,17 +70,27 @@ def velocity_bounds(robot: UVMS, velocity_limits=None) -> np.ndarray:
 
     Args:
         robot: the robot (its arm gives the default joint limits).
-        velocity_limits: None (default: vehicle unbounded, joints from the arm), a scalar or an
-            (nv,) array [m/s, rad/s]; np.inf disables a bound.
+        velocity_limits: None (default: the vehicle's own limits,
+            robots.vehicle.parameters.default_velocity_limits, and the arm's joint limits),
+            "arm" (the thesis: vehicle unbounded, joints from the arm), a scalar or an (nv,)
+            array [m/s, rad/s]; np.inf disables a bound.
 
     Returns:
         b, shape (nv,), > 0 (inf where unbounded).
     """
     nv = robot.nv
-    if velocity_limits is None:
+    if velocity_limits is None or (isinstance(velocity_limits, str) and velocity_limits == "arm"):
         limits = np.full(nv, np.inf)
         limits[robot.arm_slice] = robot.arm.velocity_limits
+        if velocity_limits is None and robot.floating:
+            from robots.vehicle.parameters import default_velocity_limits
+
+            limits[:6] = default_velocity_limits(robot.vehicle)
         return limits
+    if isinstance(velocity_limits, str):
+        raise TaskqpError(
+            f"velocity_limits must be None, 'arm', a scalar or an array, got {velocity_limits!r}"
+        )
     try:
         limits = np.broadcast_to(np.asarray(velocity_limits, dtype=float), (nv,)).copy()
     except ValueError as err:

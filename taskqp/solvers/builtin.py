@@ -1,8 +1,8 @@
 """The solvers taskqp registers under the entry-point group ``taskqp.solvers`` (pyproject.toml).
 
 Each factory has the signature :data:`taskqp.solvers.base.SolverFactory`:
-``factory(hierarchy, *, dt, **options) -> Solver``; ``dt`` [s] is the control period (STPIK
-does not use one) and ``options`` go to the solver's constructor.
+``factory(hierarchy, *, dt, **options) -> Solver``; ``dt`` [s] is the control period (STPIK's
+one-step safety check, HQP's next-step constraints) and ``options`` go to the solver's constructor.
 """
 
 from __future__ import annotations
@@ -10,23 +10,29 @@ from __future__ import annotations
 from taskqp.hierarchy.levels import Hierarchy
 from taskqp.solvers.base import DEFAULT_DT
 from taskqp.solvers.hqp.cascade import HQP
-from taskqp.solvers.stpik.solver import STPIK
+from taskqp.solvers.stpik.solver import STPIK, THESIS_OPTIONS
 
 
 def stpik_fast(hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, **options) -> STPIK:
     """STPIK with the fast activation-tree search. Args: see :func:`taskqp.make_solver`. Returns: the solver."""
-    return STPIK(hierarchy, search="fast", **options)
+    return STPIK(hierarchy, search="fast", dt=dt, **options)
 
 
 def stpik_exhaustive(hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, **options) -> STPIK:
     """STPIK visiting all 2^j leaves. Args: see :func:`taskqp.make_solver`. Returns: the solver."""
-    return STPIK(hierarchy, search="exhaustive", **options)
+    return STPIK(hierarchy, search="exhaustive", dt=dt, **options)
 
 
 def stpik_sns(hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, **options) -> STPIK:
     """STPIK, fast search, saturation in the null space. Args: see :func:`taskqp.make_solver`.
     Returns: the solver."""
-    return STPIK(hierarchy, search="fast", saturation="null-space", **options)
+    return STPIK(hierarchy, search="fast", saturation="null-space", dt=dt, **options)
+
+
+def stpik_thesis(hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, **options) -> STPIK:
+    """The thesis' STPIK (``THESIS_OPTIONS``: Eq. 4.2/4.3 admissibility, uniform scaling, vehicle
+    unbounded, no one-step check), fast search. Args: see :func:`taskqp.make_solver`. Returns: the solver."""
+    return STPIK(hierarchy, **{"search": "fast", **THESIS_OPTIONS, **options})
 
 
 def _hqp(backend: str):
@@ -63,4 +69,5 @@ __all__ = [
     "stpik_exhaustive",
     "stpik_fast",
     "stpik_sns",
+    "stpik_thesis",
 ]

@@ -22,6 +22,9 @@ class SolverReport:
     ``task_errors``: norm of each equality task's error and each set-based task's depth past its
     safety threshold. ``damping``: lambda per processed level of the chosen branch. ``scale``:
     factor (<= 1) applied to respect velocity limits. ``time_s``: the solve's wall time [s].
+    ``safety_factor``: the factor (<= 1) the one-step safety check (taskqp.solvers.safety)
+    shrank zeta by, ``safety_deepened`` the set-based tasks the unshrunk step would have taken
+    deeper past their safety thresholds.
     """
 
     zeta: np.ndarray
@@ -34,6 +37,8 @@ class SolverReport:
     damping: tuple[float, ...] = ()
     scale: float = 1.0
     time_s: float = 0.0
+    safety_factor: float = 1.0
+    safety_deepened: tuple[str, ...] = ()
 
     @property
     def saturated(self) -> bool:
@@ -44,9 +49,11 @@ class SolverReport:
 @dataclass(frozen=True)
 class STPIKReport(SolverReport):
     """An STPIK step; ``held_at_limit``: the components of zeta held at their velocity limits by
-    ``saturation="null-space"`` (indices into zeta; empty otherwise)."""
+    ``saturation="null-space"`` (indices into zeta; empty otherwise); ``at_limit``: the
+    components at their velocity limits in the returned zeta (held, or setting the scale)."""
 
     held_at_limit: tuple[int, ...] = ()
+    at_limit: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)

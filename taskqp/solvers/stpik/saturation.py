@@ -1,10 +1,16 @@
 """Velocity limits on STPIK's solution (thesis §4.1: the solution scaled to the limits).
 
 ``"scale"`` (the thesis): the whole solution scaled by one factor, direction kept.
-``"null-space"`` (after Flacco, De Luca, Khatib 2012, simplified; a deviation from the thesis,
-available by name): the component furthest over its limit is held at the limit and the chosen
-branch re-solved with the others, repeatedly; kept only if it still moves every active
-set-based task away from its bound (Algorithm 1), then scaled if still needed.
+``"null-space"`` (default; after Flacco, De Luca, Khatib 2012, simplified; a deviation from the
+thesis): the component furthest over its limit is held at the limit and the chosen branch
+re-solved with the others, repeatedly. A re-solved solution is accepted when it pushes no active
+set-based task further out than the unsaturated branch did, beyond what the admissibility rule
+allows anyway (:func:`no_further_out`): s_k J_k y_sat <= max(s_k J_k y, a_k) + tolerance, with a_k
+the rule's allowance (0 for the thesis' rule, max(s_k K_k (sigma_s - sigma), 0) for the barrier
+rule). Requiring admissibility instead (the first version of this option) discards the result
+whenever the branch itself is inadmissible, which is always the case in the band lock. The last
+accepted solution is kept; uniform scaling is the last resort for what is still over a limit
+(scaling an accepted solution keeps it accepted: its outward rates shrink towards 0 <= a_k).
 """
 
 from __future__ import annotations
@@ -16,9 +22,10 @@ import numpy as np
 
 from taskqp.solvers.evaluation import ActiveRow
 from taskqp.solvers.stpik.levels import Block, LevelRecursion, Node, stack_level
-from taskqp.solvers.stpik.tree import admissibility_check
+from taskqp.solvers.stpik.tree import RATE_FLOOR, RATE_TOLERANCE, outward_allowance
+from tasks import Side
 
-SATURATIONS = ("scale", "null-space")
+SATURATIONS = ("null-space", "scale")
 
 
 def uniform_scale(zeta: np.ndarray, inverse_limits: np.ndarray) -> tuple[np.ndarray, float]:
@@ -75,6 +82,33 @@ def branch_with_held(recursion: LevelRecursion, blocks: Sequence[Block], held: d
     return recursion.solve(blocks, start=recursion.root(y, np.diag(keep)))
 
 
+def no_further_out(active: Sequence[ActiveRow], reference: np.ndarray, admissibility: str):
+    """The acceptance rule of the null-space saturation (module doc).
+
+    Args:
+        active: the active set-based rows (weighted coordinates).
+        reference: the unsaturated branch's solution y (nv,).
+        admissibility: "barrier" or "thesis" (the allowance a_k).
+
+    Returns:
+        ``accept(y) -> bool``: True when no active task's outward rate exceeds
+        max(its outward rate under ``reference``, a_k) + tolerance.
+    """
+    if not active:
+        return lambda y: True
+    rows = np.array([a.row for a in active])
+    outward = np.array([1.0 if a.side is Side.UPPER else -1.0 for a in active])
+    allowance = outward_allowance(active) if admissibility == "barrier" else np.zeros(len(active))
+    bound = np.maximum(outward * (rows @ reference), allowance)
+    row_norms = np.sqrt((rows * rows).sum(axis=1))
+
+    def accept(y: np.ndarray) -> bool:
+        margin = RATE_TOLERANCE * (row_norms * float(np.sqrt(y @ y)) + np.abs(bound)) + RATE_FLOOR
+        return bool(np.all(outward * (rows @ y) <= bound + margin))
+
+    return accept
+
+
 def saturate_in_null_space(
     recursion: LevelRecursion,
     equality: Sequence[Block],
@@ -83,6 +117,7 @@ def saturate_in_null_space(
     zeta: np.ndarray,
     inverse_limits: np.ndarray,
     w_inv_sqrt: np.ndarray | None,
+    admissibility: str = "barrier",
 ) -> tuple[np.ndarray, tuple[int, ...]]:
     """Hold the worst component at its limit and re-solve the chosen branch, repeatedly.
 
@@ -94,16 +129,19 @@ def saturate_in_null_space(
         zeta: its solution (nv,) [m/s, rad/s].
         inverse_limits: 1/b (nv,).
         w_inv_sqrt: W^(-1/2) diagonal (nv,), or None when unweighted.
+        admissibility: the rule whose allowance :func:`no_further_out` uses.
 
     Returns:
-        (zeta, components held at their limits); (the input zeta, ()) when the re-solved
-        branch is not admissible or not finite (the caller then scales uniformly).
+        (zeta, components held at their limits): the last re-solved solution that
+        :func:`no_further_out` accepts and is finite ((the input zeta, ()) if none is); the
+        caller scales what is still over a limit.
     """
     held: dict[int, float] = {}
     limits_y = recursion.limits_y
-    check = admissibility_check(active)
+    reference = zeta / w_inv_sqrt if w_inv_sqrt is not None else zeta
+    accept = no_further_out(active, reference, admissibility)
     blocks = _branch_blocks(equality, active, flags)
-    best = zeta
+    best, best_held = zeta, ()
     for _ in range(recursion.nv):
         ratios = np.abs(zeta) * inverse_limits
         j = int(np.argmax(ratios))
@@ -112,9 +150,17 @@ def saturate_in_null_space(
         held[j] = float(np.sign(zeta[j]) * limits_y[j])
         node = branch_with_held(recursion, blocks, held)
         zeta = node.y * w_inv_sqrt if w_inv_sqrt is not None else node.y
-        if not math.isfinite(zeta.sum()) or not check(node.y)[0]:
-            return best, ()
-    return zeta, tuple(sorted(held))
+        if not math.isfinite(zeta.sum()) or not accept(node.y):
+            break
+        best, best_held = zeta, tuple(sorted(held))
+    return best, best_held
 
 
-__all__ = ["SATURATIONS", "branch_with_held", "over_limits", "saturate_in_null_space", "uniform_scale"]
+__all__ = [
+    "SATURATIONS",
+    "branch_with_held",
+    "no_further_out",
+    "over_limits",
+    "saturate_in_null_space",
+    "uniform_scale",
+]

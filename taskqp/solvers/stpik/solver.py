@@ -10,7 +10,14 @@ Each step:
    (:mod:`taskqp.solvers.stpik.levels`); otherwise the activation tree and its search
    (Algorithm 1, :mod:`taskqp.solvers.stpik.tree`);
 3. the solution is limited to the joint and vehicle velocity limits
-   (:mod:`taskqp.solvers.stpik.saturation`).
+   (:mod:`taskqp.solvers.stpik.saturation`);
+4. with a control period dt (constructor or ``solve(..., dt=)``), the one-step safety check
+   (:mod:`taskqp.solvers.safety`): the exactly integrated step may deepen no set-based task
+   past its safety threshold, else it is shrunk.
+
+The defaults improve on the thesis (docs/stpik.md): ``admissibility="barrier"``,
+``saturation="null-space"``, default vehicle velocity limits, the safety check. The thesis'
+STPIK is ``STPIK(hierarchy, **THESIS_OPTIONS)``, which the thesis reproductions use.
 
 Weighted pseudo-inverse (Eq. 2.41): with ``weights`` W = diag(w), the hierarchy is solved in
 y = W^(1/2) zeta, i.e. with Jacobians J W^(-1/2); norms ("highest-norm") are ||y||.
@@ -31,9 +38,11 @@ from taskqp.solvers.base import velocity_bounds
 from taskqp.solvers.damping.base import DampingStrategy, default_damping
 from taskqp.solvers.evaluation import ActiveRow, Evaluator
 from taskqp.solvers.report import STPIKReport
+from taskqp.solvers.safety import OneStepSafety
 from taskqp.solvers.stpik.levels import Block, LevelRecursion
 from taskqp.solvers.stpik.saturation import SATURATIONS, over_limits, saturate_in_null_space, uniform_scale
 from taskqp.solvers.stpik.tree import (
+    ADMISSIBILITY,
     FAST_ENUMERATION_LIMIT,
     NORM_TIE_TOLERANCE,
     ActivationTree,
@@ -42,6 +51,14 @@ from taskqp.solvers.stpik.tree import (
 )
 
 SEARCHES = ("fast", "exhaustive")
+#: The thesis' STPIK (§4.1): Eq. 4.2/4.3 admissibility, uniform scaling, vehicle unbounded, no
+#: one-step check. ``STPIK(hierarchy, **THESIS_OPTIONS)``; the thesis reproductions use it.
+THESIS_OPTIONS: dict = {
+    "admissibility": "thesis",
+    "saturation": "scale",
+    "velocity_limits": "arm",
+    "safety_check": False,
+}
 
 
 class STPIK:
@@ -53,10 +70,14 @@ class STPIK:
     level (default: the robust singular-region damping); ``weights`` the diagonal of W in
     Eq. (2.41) (nv,), e.g. larger on the vehicle to make the arm do the work; ``search`` "fast"
     or "exhaustive" (:mod:`taskqp.solvers.stpik.tree`); ``velocity_limits`` bounds on |zeta|
-    (nv,) [m/s, rad/s] (default: vehicle unbounded, joints from the arm; pass np.inf to
-    disable); ``max_norm`` the bound ||zeta||_max that norm-based damping strategies read;
-    ``saturation`` "scale" (default, as the thesis) or "null-space"
-    (:mod:`taskqp.solvers.stpik.saturation`).
+    (nv,) [m/s, rad/s] (default: the vehicle's preset limits and the arm's joint limits,
+    :func:`taskqp.solvers.base.velocity_bounds`; "arm": vehicle unbounded, as the thesis; np.inf
+    disables); ``max_norm`` the bound ||zeta||_max that norm-based damping strategies read;
+    ``saturation`` "null-space" (default) or "scale" (the thesis)
+    (:mod:`taskqp.solvers.stpik.saturation`); ``admissibility`` "barrier" (default) or "thesis"
+    (:mod:`taskqp.solvers.stpik.tree`); ``dt`` the control period [s] of the one-step safety
+    check (:mod:`taskqp.solvers.safety`; ``solve(..., dt=)`` overrides it; with neither, no
+    check), ``safety_check`` False to skip it.
     """
 
     name = "stpik"
@@ -70,7 +91,10 @@ class STPIK:
         search: str = "fast",
         velocity_limits=None,
         max_norm: float = np.inf,
-        saturation: str = "scale",
+        saturation: str = "null-space",
+        admissibility: str = "barrier",
+        dt: float | None = None,
+        safety_check: bool = True,
     ) -> None:
         if not isinstance(hierarchy, Hierarchy):
             raise TaskqpError(f"STPIK needs a taskqp.Hierarchy, got {type(hierarchy).__name__}")
@@ -78,7 +102,14 @@ class STPIK:
             raise TaskqpError(f"search must be one of {SEARCHES}, got {search!r}")
         if saturation not in SATURATIONS:
             raise TaskqpError(f"saturation must be one of {SATURATIONS}, got {saturation!r}")
+        if admissibility not in ADMISSIBILITY:
+            raise TaskqpError(f"admissibility must be one of {ADMISSIBILITY}, got {admissibility!r}")
+        if dt is not None and not dt > 0:
+            raise TaskqpError(f"dt must be > 0 [s] or None, got {dt!r}")
         self.saturation = saturation
+        self.admissibility = admissibility
+        self.dt = dt
+        self._safety = OneStepSafety(hierarchy) if safety_check else None
         self.hierarchy = hierarchy
         self.robot = hierarchy.robot
         nv = self.robot.nv
@@ -107,12 +138,14 @@ class STPIK:
         equality = [None if block is None else (block[0] * w, block[1]) for block in evaluation.equality]
         return equality, [ActiveRow(a.level, a.name, a.row * w, a.rate, a.side) for a in active]
 
-    def solve(self, state, t: float = 0.0) -> STPIKReport:
+    def solve(self, state, t: float = 0.0, dt: float | None = None) -> STPIKReport:
         """One STPIK step.
 
         Args:
             state: the robot state.
             t: time [s] on the references' clock.
+            dt: the control period [s] the step is applied for (the one-step safety check);
+                None: the constructor's.
 
         Returns:
             The :class:`~taskqp.solvers.report.STPIKReport` (``zeta`` (nv,) [m/s, rad/s]).
@@ -125,7 +158,7 @@ class STPIK:
         evaluation = self._evaluator.evaluate(state, t)
         equality, active = self._weigh(evaluation)
         if active:
-            tree = ActivationTree(self._recursion, equality, active)
+            tree = ActivationTree(self._recursion, equality, active, self.admissibility)
             flags, node, evaluated, admissible = self._search(tree)
         else:
             flags, node, evaluated, admissible = (), self._recursion.solve(equality), 1, True
@@ -142,8 +175,15 @@ class STPIK:
                 zeta,
                 self._inverse_limits,
                 self._w_inv_sqrt if self._weighted else None,
+                self.admissibility,
             )
         zeta, scale = uniform_scale(zeta, self._inverse_limits)
+        at_limit = tuple(np.flatnonzero(np.abs(zeta) * self._inverse_limits >= 1.0 - 1e-9).tolist())
+        step = self.dt if dt is None else dt
+        factor, deepened = 1.0, ()
+        if self._safety is not None and step is not None:
+            outcome = self._safety.check(state, zeta, step)
+            zeta, factor, deepened = outcome.zeta, outcome.factor, outcome.deepened
         return STPIKReport(
             zeta=zeta,
             solver=self._label,
@@ -156,6 +196,9 @@ class STPIK:
             scale=scale,
             time_s=time.perf_counter() - start,
             held_at_limit=held,
+            at_limit=at_limit,
+            safety_factor=factor,
+            safety_deepened=deepened,
         )
 
 
@@ -180,4 +223,4 @@ def _resolve_damping(damping) -> DampingStrategy | list[DampingStrategy]:
     return resolved
 
 
-__all__ = ["FAST_ENUMERATION_LIMIT", "NORM_TIE_TOLERANCE", "SEARCHES", "STPIK"]
+__all__ = ["FAST_ENUMERATION_LIMIT", "NORM_TIE_TOLERANCE", "SEARCHES", "STPIK", "THESIS_OPTIONS"]

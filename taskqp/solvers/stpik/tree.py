@@ -2,26 +2,48 @@
 
 With j set-based tasks past an activation threshold, a branch is one on/off choice per task:
 the tasks kept on join the hierarchy at their level (driven to their safety threshold, Eq. 4.1),
-the others are let go. A branch is admissible when its solution moves every active task, kept
-on or let go, away from the bound it crossed (Eq. 4.2/4.3; a rate of exactly zero counts as
-admissible). The highest-norm admissible branch wins; if none is, the all-active one is used.
+the others are let go. Which branches are admissible, and which admissible one wins, is the
+*admissibility rule* (:data:`ADMISSIBILITY`):
+
+- ``"thesis"`` (Eq. 4.2/4.3 as written): a branch is admissible when its solution moves every
+  active task, kept on or let go, away from the bound it crossed (J_k y <= 0 on an upper side;
+  a rate of exactly zero counts as admissible); the highest-norm admissible branch wins, a tie
+  going to fewer tasks kept on.
+- ``"barrier"`` (default; a deviation from Eq. 4.2/4.3, velocity-damper / control-barrier form):
+  task k's outward rate s_k J_k y (s_k = +1 upper side, -1 lower) may be at most
+  max(s_k K_k (sigma_s,k - sigma_k), 0): inside the activation band the task may approach its
+  safety threshold no faster than its own activated reference would drive it (exponentially,
+  never crossing it), past the safety threshold it must not move further out. The thesis' rule
+  asks J_k y <= 0 in the band too, and since the kept-on task's reference K (sigma_s - sigma)
+  points outward there, keeping it on is never admissible: when the motion without it points
+  outward as well no branch is, the all-on fallback drags every active task to its safety
+  threshold and holds it there (the *band lock*). A rate is judged with the tolerance
+  :data:`RATE_TOLERANCE` (relative to ||J_k|| ||y||), so the verdict does not jump under
+  round-off. The admissible branch with the fewest tasks kept on wins (a constraint never
+  lowers the minimum norm, so "highest norm" alone always prefers keeping tasks on), then the
+  highest norm. The fast search then visits the branches by number of tasks kept on and stops
+  at the first count with an admissible branch.
+
+When no branch is admissible the all-active one is used.
 
 :class:`ActivationTree` computes a branch's solution level by level and remembers each node (a
 level with the choices made down to it), so branches share the levels of their common prefix.
-:func:`search_exhaustive` visits all 2^j leaves; :func:`search_fast` enumerates the subsets of
-the "eligible" tasks (those whose activated rate already points inside, the only ones a kept-on
-task can be) when there are few, grows/prunes greedily when there are many, and falls back to
-a bounded grow/prune over all active tasks. It is a heuristic; its agreement with the exhaustive
-search is measured by tests/taskqp/solvers/stpik/test_stpik_search.py.
+:func:`search_exhaustive` visits all 2^j leaves; :func:`search_fast` (thesis rule) enumerates
+the subsets of the "eligible" tasks (those whose activated rate already points inside, the only
+ones a kept-on task can be) when there are few, grows/prunes greedily when there are many, and
+falls back to a bounded grow/prune over all active tasks. It is a heuristic; its agreement with
+the exhaustive search is measured by tests/taskqp/solvers/stpik/test_stpik_search.py.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from taskqp.errors import TaskqpError
 from taskqp.solvers.evaluation import ActiveRow
 from taskqp.solvers.stpik.levels import Block, LevelRecursion, Node, stack_level
 from tasks import SetBasedTask, Side
@@ -30,6 +52,12 @@ from tasks import SetBasedTask, Side
 NORM_TIE_TOLERANCE = 1e-9
 #: The fast search enumerates all subsets of at most this many eligible tasks, else goes greedy.
 FAST_ENUMERATION_LIMIT = 5
+#: The admissibility rules (module doc): the default first.
+ADMISSIBILITY = ("barrier", "thesis")
+#: ``"barrier"``: a task is pushed out when s J y > allowance + RATE_TOLERANCE (||J|| ||y|| + allowance)
+#: + RATE_FLOOR; a rate within round-off of its allowance (or of zero) is not.
+RATE_TOLERANCE = 1e-9
+RATE_FLOOR = 1e-12
 
 Flags = tuple[bool, ...]
 #: (flags chosen, their node, branches evaluated, admissible).
@@ -46,8 +74,15 @@ class ActivationTree:
     """
 
     def __init__(
-        self, recursion: LevelRecursion, equality: Sequence[Block], active: Sequence[ActiveRow]
+        self,
+        recursion: LevelRecursion,
+        equality: Sequence[Block],
+        active: Sequence[ActiveRow],
+        admissibility: str = "barrier",
     ) -> None:
+        if admissibility not in ADMISSIBILITY:
+            raise TaskqpError(f"admissibility must be one of {ADMISSIBILITY}, got {admissibility!r}")
+        self.admissibility = admissibility
         self.recursion = recursion
         self.equality = equality
         self.active = active
@@ -92,14 +127,19 @@ class ActivationTree:
         return node
 
 
-def admissibility_check(active: Sequence[ActiveRow]) -> Callable[[np.ndarray], tuple[bool, list[int]]]:
-    """Algorithm 1 for all active tasks at once.
+def admissibility_check(
+    active: Sequence[ActiveRow], admissibility: str = "thesis"
+) -> Callable[[np.ndarray], tuple[bool, list[int]]]:
+    """Algorithm 1 for all active tasks at once, under one rule (module doc).
 
-    Task k is pushed out when its rate J_k zeta moves it towards the bound it crossed, i.e. the
-    negation of :meth:`tasks.SetBasedTask.pushes_inside` (Eq. 4.2/4.3).
+    ``"thesis"``: task k is pushed out when its rate J_k y moves it towards the bound it crossed
+    (the negation of :meth:`tasks.SetBasedTask.pushes_inside`, Eq. 4.2/4.3). ``"barrier"``: when
+    its outward rate exceeds max(outward part of its activated rate K (sigma_s - sigma), 0),
+    beyond :data:`RATE_TOLERANCE`.
 
     Args:
         active: the active set-based rows (weighted coordinates).
+        admissibility: "thesis" or "barrier".
 
     Returns:
         ``check(y) -> (admissible, indices pushed out)``.
@@ -108,21 +148,51 @@ def admissibility_check(active: Sequence[ActiveRow]) -> Callable[[np.ndarray], t
         return lambda y: (True, [])
     rows = np.array([a.row for a in active])
     outward = np.array([1.0 if a.side is Side.UPPER else -1.0 for a in active])
+    if admissibility == "thesis":
 
-    def check(y: np.ndarray) -> tuple[bool, list[int]]:
-        pushed_out = np.flatnonzero(outward * (rows @ y) > 0.0)
+        def check(y: np.ndarray) -> tuple[bool, list[int]]:
+            pushed_out = np.flatnonzero(outward * (rows @ y) > 0.0)
+            return pushed_out.size == 0, pushed_out.tolist()
+
+        return check
+    if admissibility != "barrier":
+        raise TaskqpError(f"admissibility must be one of {ADMISSIBILITY}, got {admissibility!r}")
+    allowance = outward_allowance(active)
+    row_norms = np.sqrt((rows * rows).sum(axis=1))
+
+    def check_barrier(y: np.ndarray) -> tuple[bool, list[int]]:
+        margin = RATE_TOLERANCE * (row_norms * float(np.sqrt(y @ y)) + allowance) + RATE_FLOOR
+        pushed_out = np.flatnonzero(outward * (rows @ y) > allowance + margin)
         return pushed_out.size == 0, pushed_out.tolist()
 
-    return check
+    return check_barrier
 
 
-def better(candidate: tuple[float, int], best: tuple[float, int] | None) -> bool:
-    """Whether (norm, tasks on) beats ``best``: higher norm wins; a tie (within
-    NORM_TIE_TOLERANCE) goes to fewer tasks kept on.
+def outward_allowance(active: Sequence[ActiveRow]) -> np.ndarray:
+    """The barrier rule's bound on each task's outward rate: max(s_k K_k (sigma_s,k - sigma_k), 0).
+
+    Args:
+        active: the active set-based rows (``rate`` = K (sigma_s - sigma) [task units/s]).
+
+    Returns:
+        (j,) [task units/s], >= 0 (0 past the safety threshold).
+    """
+    outward = np.array([1.0 if a.side is Side.UPPER else -1.0 for a in active])
+    return np.maximum(outward * np.array([a.rate for a in active]), 0.0)
+
+
+def better(
+    candidate: tuple[float, int], best: tuple[float, int] | None, admissibility: str = "thesis"
+) -> bool:
+    """Whether (norm, tasks on) beats ``best``.
+
+    ``"thesis"``: higher norm wins; a tie (within NORM_TIE_TOLERANCE) goes to fewer tasks kept
+    on. ``"barrier"``: fewer tasks kept on wins; among as many, the higher norm.
 
     Args:
         candidate: (||y||, number of tasks kept on).
         best: the best so far, or None.
+        admissibility: the rule.
 
     Returns:
         True when ``candidate`` is better.
@@ -131,6 +201,8 @@ def better(candidate: tuple[float, int], best: tuple[float, int] | None) -> bool
         return True
     norm, on = candidate
     best_norm, best_on = best
+    if admissibility == "barrier" and on != best_on:
+        return on < best_on
     scale = max(norm, best_norm, 1e-12)
     if abs(norm - best_norm) <= NORM_TIE_TOLERANCE * scale:
         return on < best_on
@@ -147,14 +219,15 @@ def search_exhaustive(tree: ActivationTree) -> SearchResult:
         (flags, node, branches evaluated, admissible).
     """
     active = tree.active
-    admissible = admissibility_check(active)
+    rule = tree.admissibility
+    admissible = admissibility_check(active, rule)
     best, best_key, evaluated = None, None, 0
     for flags in itertools.product((False, True), repeat=len(active)):
         node = tree.leaf(flags)
         evaluated += 1
         ok, _ = admissible(node.y)
         key = (float(np.linalg.norm(node.y)), sum(flags))
-        if ok and better(key, best_key):
+        if ok and better(key, best_key, rule):
             best, best_key = (flags, node), key
     if best is None:
         flags = (True,) * len(active)
@@ -167,7 +240,8 @@ class _Visits:
 
     def __init__(self, tree: ActivationTree) -> None:
         self.tree = tree
-        self.check = admissibility_check(tree.active)
+        self.rule = tree.admissibility
+        self.check = admissibility_check(tree.active, tree.admissibility)
         self.seen: dict[Flags, tuple[bool, float, Node, list[int]]] = {}
 
     def __call__(self, flags: Flags) -> tuple[bool, float, Node, list[int]]:
@@ -182,7 +256,7 @@ class _Visits:
         best, best_key = None, None
         for flags in candidates:
             ok, norm, _, _ = self(flags)
-            if ok and better((norm, sum(flags)), best_key):
+            if ok and better((norm, sum(flags)), best_key, self.rule):
                 best, best_key = flags, (norm, sum(flags))
         return best
 
@@ -199,6 +273,8 @@ def search_fast(tree: ActivationTree) -> SearchResult:
     active = tree.active
     visit = _Visits(tree)
     j = len(active)
+    if tree.admissibility == "barrier":
+        return _search_by_count(tree, visit)
     eligible = [k for k, a in enumerate(active) if SetBasedTask.pushes_inside(a.side, a.rate)]
     if len(eligible) <= FAST_ENUMERATION_LIMIT:
         candidates = []
@@ -231,6 +307,33 @@ def search_fast(tree: ActivationTree) -> SearchResult:
     return found, visit.seen[found][2], len(visit.seen), True
 
 
+def _search_by_count(tree: ActivationTree, visit: _Visits) -> SearchResult:
+    """The barrier rule's fast search: branches by number of tasks kept on (0, 1, ...), all of
+    them, stopping at the first count with an admissible branch (fewer kept on always wins);
+    when the next count would take the visits past 2^(FAST_ENUMERATION_LIMIT + 2), greedy
+    grow/prune from none instead."""
+    j = len(tree.active)
+    found: Flags | None = None
+    budget = 2 ** (FAST_ENUMERATION_LIMIT + 2)
+    for count in range(j + 1):
+        if len(visit.seen) + math.comb(j, count) > budget:
+            found = _grow_and_prune(visit, [False] * j, list(range(j)))
+            break
+        candidates = []
+        for on in itertools.combinations(range(j), count):
+            flags = [False] * j
+            for k in on:
+                flags[k] = True
+            candidates.append(tuple(flags))
+        found = visit.best_of(candidates)
+        if found is not None:
+            break
+    if found is None:
+        everything = (True,) * j
+        return everything, tree.leaf(everything), len(visit.seen) + (everything not in visit.seen), False
+    return found, visit.seen[found][2], len(visit.seen), True
+
+
 def _grow_and_prune(visit: _Visits, start: list[bool], allowed: list[int]) -> Flags | None:
     """From ``start``, turn on the allowed tasks the solution pushes out until admissible;
     then let tasks go one at a time while the branch stays admissible and gains norm."""
@@ -253,7 +356,8 @@ def _grow_and_prune(visit: _Visits, start: list[bool], allowed: list[int]) -> Fl
             trial = tuple(False if i == k else f for i, f in enumerate(flags))
             t_ok, t_norm, _, _ = visit(trial)
             key = (t_norm, sum(trial))
-            if t_ok and better(key, current) and (best is None or better(key, best[0])):
+            rule = visit.rule
+            if t_ok and better(key, current, rule) and (best is None or better(key, best[0], rule)):
                 best = (key, trial)
         if best is None:
             return tuple(flags)
@@ -266,12 +370,15 @@ SEARCHES: dict[str, Callable[[ActivationTree], SearchResult]] = {
 }
 
 __all__ = [
+    "ADMISSIBILITY",
     "FAST_ENUMERATION_LIMIT",
     "NORM_TIE_TOLERANCE",
+    "RATE_TOLERANCE",
     "SEARCHES",
     "ActivationTree",
     "admissibility_check",
     "better",
+    "outward_allowance",
     "search_exhaustive",
     "search_fast",
 ]

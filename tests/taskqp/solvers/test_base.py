@@ -12,8 +12,11 @@ from taskqp.solvers.evaluation import Evaluator
 from taskqp.solvers.mink.adapter import MinkIK
 
 BUILT_IN = {
-    "stpik-fast": (taskqp.STPIK, {"search": "fast", "saturation": "scale"}),
-    "stpik-exhaustive": (taskqp.STPIK, {"search": "exhaustive", "saturation": "scale"}),
+    # the defaults became null-space saturation and the barrier rule (issue 16); the thesis' STPIK
+    # is "stpik-thesis" (it was "stpik-fast" with saturation "scale")
+    "stpik-fast": (taskqp.STPIK, {"search": "fast", "saturation": "null-space", "admissibility": "barrier"}),
+    "stpik-exhaustive": (taskqp.STPIK, {"search": "exhaustive", "saturation": "null-space"}),
+    "stpik-thesis": (taskqp.STPIK, {"search": "fast", "saturation": "scale", "admissibility": "thesis"}),
     "stpik-sns": (taskqp.STPIK, {"search": "fast", "saturation": "null-space"}),
     "hqp-proxqp": (taskqp.HQP, {"backend": "proxqp"}),
     "hqp-osqp": (taskqp.HQP, {"backend": "osqp"}),
@@ -72,7 +75,8 @@ def test_options_reach_the_constructor(jaco2):
 def test_typed_reports(jaco2):
     """STPIK and HQP return their typed reports; the fields the old `extra` dict held are typed."""
     state = jaco2.state(q=NOMINAL_Q)
-    stpik = taskqp.make_solver("stpik-fast", _pose_hierarchy(jaco2)).solve(state)
+    # saturation="scale" (the default before null-space saturation became it): nothing held
+    stpik = taskqp.make_solver("stpik-fast", _pose_hierarchy(jaco2), saturation="scale").solve(state)
     hqp = taskqp.make_solver("hqp-proxqp", _pose_hierarchy(jaco2)).solve(state)
     assert isinstance(stpik, taskqp.STPIKReport) and stpik.held_at_limit == ()
     assert isinstance(hqp, taskqp.HQPReport) and set(hqp.slacks) == {"joint_limit_3"}

@@ -173,7 +173,7 @@ def test_backends_agree_on_the_reference_problem(uvms):
 def test_proxqp_objects_are_built_once_and_rebuilt_on_structure_change(uvms):
     """Warm start: one proxsuite QP per level over a run; a hierarchy change rebuilds them."""
     hierarchy, state = _reference_problem(uvms)
-    solver = HQP(hierarchy)
+    solver = HQP(hierarchy, velocity_limits="arm")  # the vehicle unbounded, as before the default limits
     log = taskqp.simulate(solver, state, 0.1)
     built = solver._qp_backend.builds
     assert built <= len(hierarchy) + 1  # one per level and the minimum-norm level

@@ -70,7 +70,7 @@ def test_saturating_level_leaves_a_solvable_cascade(uvms, backend):
             tasks.VehicleAttitude(uvms),
         ]
     )
-    solver = HQP(hierarchy, backend)
+    solver = HQP(hierarchy, backend, velocity_limits="arm")  # vehicle unbounded (the test's premise)
     for k in range(40):
         report = solver.solve(state, k * 0.01)
         state = uvms.integrate(state, report.zeta, 0.01)

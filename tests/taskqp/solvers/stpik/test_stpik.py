@@ -107,7 +107,10 @@ def test_no_admissible_branch_falls_back_to_all_active(jaco2):
         name="q4",
     )
     push = LinearTask(jaco2, np.eye(7)[3:4], [3.0], name="push_q4")
-    report = STPIK(Hierarchy([limit, push]), search="exhaustive", damping=NoDamping()).solve(state)
+    # the thesis rule (Eq. 4.2/4.3) has no admissible branch here; the barrier rule admits keeping q4 on
+    report = STPIK(
+        Hierarchy([limit, push]), search="exhaustive", damping=NoDamping(), admissibility="thesis"
+    ).solve(state)
     assert not report.admissible and report.branch == ("q4",)
     assert report.zeta[3] == pytest.approx(1.0 * (1.5 - 1.47))
 
@@ -142,7 +145,7 @@ def test_velocity_limits_scale_the_solution_keeping_direction(jaco2):
     state = jaco2.state(q=[0.0, 0.8, 0.0, 1.6, 0.0, 0.8, 0.0])
     task = tasks.EndEffectorPosition(jaco2, jaco2.frame_pose(state)[0] + [0.5, 0.0, 0.0], gain=5.0)
     free = STPIK(Hierarchy([task]), velocity_limits=np.inf).solve(state)
-    limited = STPIK(Hierarchy([task])).solve(state)
+    limited = STPIK(Hierarchy([task]), saturation="scale").solve(state)  # the thesis' uniform scaling
     assert limited.saturated and limited.scale < 1.0
     assert np.all(np.abs(limited.zeta) <= jaco2.arm.velocity_limits + 1e-12)
     np.testing.assert_allclose(
@@ -195,7 +198,7 @@ def test_null_space_saturation_respects_limits_and_tracks_better(jaco2):
     state = jaco2.state(q=[0.0, 0.8, 0.0, 1.6, 0.0, 0.8, 0.0])
     task = tasks.EndEffectorPosition(jaco2, jaco2.frame_pose(state)[0] + [0.3, 0.0, 0.0], gain=3.0)
     h = Hierarchy([task])
-    scaled = STPIK(h, damping="none").solve(state)
+    scaled = STPIK(h, damping="none", saturation="scale").solve(state)  # scale: the default when written
     sns = STPIK(h, damping="none", saturation="null-space").solve(state)
     limits = jaco2.arm.velocity_limits
     assert scaled.saturated and np.all(np.abs(sns.zeta) <= limits + 1e-12)

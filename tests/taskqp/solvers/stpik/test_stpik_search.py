@@ -1,6 +1,7 @@
 """The fast activation-tree search against the exhaustive tree on 1000 seeded situations."""
 
 import numpy as np
+import pytest
 from linear_tasks import LinearSetTask
 
 import tasks
@@ -43,15 +44,18 @@ def random_situation(robot, rng, min_tasks: int = 1, max_tasks: int = 7):
     return Hierarchy(levels), state
 
 
-def test_fast_search_agrees_with_exhaustive_tree(jaco2, uvms):
-    """The fast search is admissible whenever the tree is, and picks the same branch in >= 99%."""
+@pytest.mark.parametrize("admissibility", ["thesis", "barrier"])
+def test_fast_search_agrees_with_exhaustive_tree(jaco2, uvms, admissibility):
+    """The fast search is admissible whenever the tree is, and picks the same branch in >= 99%
+    (under each admissibility rule; the thesis rule was the only one when this was written)."""
     rng = np.random.default_rng(2024)
     same = admissible_missed = 0
     for i in range(SITUATIONS):
         robot = jaco2 if i % 2 == 0 else uvms
         hierarchy, state = random_situation(robot, rng)
-        exhaustive = STPIK(hierarchy, search="exhaustive", velocity_limits=np.inf).solve(state)
-        fast = STPIK(hierarchy, search="fast", velocity_limits=np.inf).solve(state)
+        options = {"velocity_limits": np.inf, "admissibility": admissibility}
+        exhaustive = STPIK(hierarchy, search="exhaustive", **options).solve(state)
+        fast = STPIK(hierarchy, search="fast", **options).solve(state)
         assert len(exhaustive.active) == len(fast.active) >= 1
         if exhaustive.admissible and not fast.admissible:
             admissible_missed += 1

@@ -1,0 +1,104 @@
+"""The one-step safety check shared by the solvers (a project addition; the thesis has none).
+
+A solver's zeta is applied for one control period dt; the state it leads to is the exact
+integration on SE(3) x R^n (:meth:`robots.UVMS.integrate`), not the first-order prediction
+sigma + J zeta dt the solver reasoned with. When the arm saturates the vehicle may move fast
+and the two differ (e.g. a vehicle sinking past its minimum altitude while J zeta dt said it
+would not). The check: no set-based task of the hierarchy may end the step deeper past its
+safety threshold than it starts it (depth d(sigma) >= 0, :meth:`tasks.Thresholds.classify`),
+beyond :data:`DEPTH_TOLERANCE`; when it would, zeta is shrunk by the largest factor
+s in [0, 1] found by bisection (:data:`BISECTIONS` halvings) for which it does not (s = 0
+always passes: the state, and so every depth, stays).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from taskqp.errors import TaskqpError
+from taskqp.hierarchy.levels import Hierarchy
+from tasks import SetBasedTask
+
+#: Depth a step may add past a safety threshold and still pass [task units] (round-off).
+DEPTH_TOLERANCE = 1e-12
+#: Halvings of the bisection on the step factor (resolution 2^-BISECTIONS of the step).
+BISECTIONS = 16
+
+
+@dataclass(frozen=True)
+class SafetyOutcome:
+    """The checked step: ``zeta`` (nv,) [m/s, rad/s], ``factor`` applied (1: passed as is) and
+    the tasks that would have gone deeper (empty when it passed)."""
+
+    zeta: np.ndarray
+    factor: float
+    deepened: tuple[str, ...]
+
+
+class OneStepSafety:
+    """``OneStepSafety(hierarchy).check(state, zeta, dt) -> SafetyOutcome`` (module doc)."""
+
+    def __init__(self, hierarchy: Hierarchy) -> None:
+        if not isinstance(hierarchy, Hierarchy):
+            raise TaskqpError(f"OneStepSafety needs a taskqp.Hierarchy, got {type(hierarchy).__name__}")
+        self.hierarchy = hierarchy
+        self.robot = hierarchy.robot
+        self._version = -1
+        self._tasks: list[SetBasedTask] = []
+
+    def _set_based(self) -> list[SetBasedTask]:
+        if self._version != self.hierarchy.version:
+            self._tasks = [
+                task
+                for level in self.hierarchy.enabled_levels()
+                for task in level
+                if isinstance(task, SetBasedTask)
+            ]
+            self._version = self.hierarchy.version
+        return self._tasks
+
+    def _depths(self, state) -> np.ndarray:
+        return np.array([t.thresholds.classify(float(t.value(state)[0]))[1] for t in self._set_based()])
+
+    def check(self, state, zeta: np.ndarray, dt: float) -> SafetyOutcome:
+        """Shrink zeta until the exactly integrated step deepens no task past safety.
+
+        Args:
+            state: the state the step starts from.
+            zeta: the solver's velocity (nv,) [m/s, rad/s].
+            dt: the control period the step is applied for [s] (> 0).
+
+        Returns:
+            The :class:`SafetyOutcome`.
+
+        Raises:
+            TaskqpError: dt is not > 0.
+        """
+        if not dt > 0:
+            raise TaskqpError(f"the one-step safety check needs dt > 0 [s], got {dt!r}")
+        tasks = self._set_based()
+        if not tasks:
+            return SafetyOutcome(zeta, 1.0, ())
+        limit = self._depths(state) + DEPTH_TOLERANCE
+        integrate = self.robot.integrate
+
+        def excess(factor: float) -> np.ndarray:
+            return self._depths(integrate(state, factor * zeta, dt)) - limit
+
+        first = excess(1.0)
+        if np.all(first <= 0.0):
+            return SafetyOutcome(zeta, 1.0, ())
+        deepened = tuple(t.name for t, e in zip(tasks, first) if e > 0.0)
+        low, high = 0.0, 1.0
+        for _ in range(BISECTIONS):
+            middle = 0.5 * (low + high)
+            if np.all(excess(middle) <= 0.0):
+                low = middle
+            else:
+                high = middle
+        return SafetyOutcome(zeta * low, low, deepened)
+
+
+__all__ = ["BISECTIONS", "DEPTH_TOLERANCE", "OneStepSafety", "SafetyOutcome"]
