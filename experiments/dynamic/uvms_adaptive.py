@@ -36,6 +36,7 @@ from taskqp.control.recursive import Chain, reduced_parameters
 from taskqp.control.stack import ClosedStack, StackLog
 from taskqp.control.tuning import adaptive_law
 from taskqp.control.uvms_law import RecursiveAdaptiveLaw
+from taskqp.solvers.stpik.solver import THESIS_OPTIONS
 from taskqp.tools.registry import Experiment, Option, RunContext
 from taskqp.trajectories import PoseTrajectory, Segment, trapezoidal
 from tasks import EndEffectorPose, ManipulabilityGradient, VehicleAttitude, VehiclePose
@@ -105,7 +106,7 @@ class Scene:
 
     def stack(self, hierarchy, law, backend: str = "compiled") -> ClosedStack:
         return ClosedStack(
-            taskqp.STPIK(hierarchy),
+            taskqp.STPIK(hierarchy, **THESIS_OPTIONS),
             self.plant,
             law,
             self.joint_pid(),

@@ -19,6 +19,7 @@ import numpy as np
 import robots
 import taskqp
 from experiments.plotting import new_figure, save
+from taskqp.solvers.stpik.solver import THESIS_OPTIONS
 from taskqp.tools.plots import plot_set_based
 from taskqp.tools.registry import Experiment, Option, RunContext
 from taskqp.trajectories import Circle
@@ -61,10 +62,14 @@ def _run_scenario(
     hierarchy = taskqp.load_hierarchy(file, robot)
     hierarchy.task("ee_position").set_target(_circle(robot))
     state = robot.state(q=Q0)
-    log = taskqp.simulate(taskqp.STPIK(hierarchy), state, duration, dt=dt, progress=ctx.progress, label=label)
+    log = taskqp.simulate(
+        taskqp.STPIK(hierarchy, **THESIS_OPTIONS), state, duration, dt=dt, progress=ctx.progress, label=label
+    )
     ctx.add_scene(label, log, hierarchy)
     free = taskqp.simulate(
-        taskqp.STPIK(taskqp.Hierarchy([EndEffectorPosition(robot, _circle(robot), gain=2.0)])),
+        taskqp.STPIK(
+            taskqp.Hierarchy([EndEffectorPosition(robot, _circle(robot), gain=2.0)]), **THESIS_OPTIONS
+        ),
         state,
         duration,
         dt=dt,

@@ -25,6 +25,7 @@ import taskqp
 from experiments.plotting import new_figure, save
 from robots.rotations import quaternion_error, rotation_to_quaternion
 from taskqp.solvers.damping.strategies import make_damping
+from taskqp.solvers.stpik.solver import THESIS_OPTIONS
 from taskqp.tools.registry import Experiment, Option, RunContext
 from taskqp.trajectories import Circle, PoseTrajectory
 from tasks import EndEffectorPose, ManipulabilityLimit, Task
@@ -57,7 +58,9 @@ def _run_variant(robot, hierarchy_name: str, damping: str, duration: float, dt: 
     levels: list[Task] = [pose]
     if hierarchy_name == "manipulability":
         levels.insert(0, ManipulabilityLimit(robot, MANIPULABILITY_MINIMUM, name="manipulability"))
-    solver = taskqp.STPIK(taskqp.Hierarchy(levels), damping=make_damping(damping), max_norm=MAX_NORM)
+    solver = taskqp.STPIK(
+        taskqp.Hierarchy(levels), damping=make_damping(damping), max_norm=MAX_NORM, **THESIS_OPTIONS
+    )
     log = taskqp.simulate(solver, robot.state(q=Q0), duration, dt=dt, progress=ctx.progress, label=label)
     position_error, orientation_error, w, s_min = (np.zeros(len(log.t)) for _ in range(4))
     for k, (t, q) in enumerate(zip(log.t, log.q)):

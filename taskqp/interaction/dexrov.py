@@ -30,6 +30,7 @@ from taskqp.interaction.contact import GripperPanelContact
 from taskqp.interaction.panel import Panel
 from taskqp.interaction.schedule import PHASES, ValveTurningSchedule, rotation_exp
 from taskqp.interaction.sensor import WrenchSensor
+from taskqp.solvers.stpik.solver import THESIS_OPTIONS
 from tasks import EndEffectorPose, ManipulabilityLimit, VehiclePose, VirtualWall, joint_limits
 from tasks.end_effector import rotation_vector
 
@@ -209,7 +210,7 @@ class ManipulationLoop:
             raise TaskqpError(f"substeps must be an integer >= 1, got {substeps!r}")
         self.substeps = substeps
         self.contact = GripperPanelContact(panel)
-        self.solver = taskqp.STPIK(hierarchy, damping=damping)
+        self.solver = taskqp.STPIK(hierarchy, damping=damping, **THESIS_OPTIONS)  # thesis §4.4.2
         ee = hierarchy.task("ee_pose")
         if not isinstance(ee, EndEffectorPose):
             raise TaskqpError(f"the hierarchy's 'ee_pose' task must be a tasks.EndEffectorPose, got {ee!r}")

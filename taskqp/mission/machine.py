@@ -17,7 +17,7 @@ from taskqp.errors import TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
 from taskqp.mission.actions import HOLD, SYMBOLS, ActionContext, action_spec, build_hierarchy
 from taskqp.mission.mission_file import ActionCommand, Mission
-from taskqp.solvers.stpik.solver import STPIK
+from taskqp.solvers.stpik.solver import STPIK, THESIS_OPTIONS
 
 LOGGER = logging.getLogger("taskqp.mission")
 #: default bounds on the vehicle's reference twist [m/s, rad/s] (STPIK scales within them)
@@ -75,7 +75,10 @@ class MissionControl:
     def _solver(self, name: str) -> tuple[STPIK, Hierarchy]:
         if name not in self._solvers:
             hierarchy = build_hierarchy(action_spec(name), self.robot, self.seabed_depth)
-            self._solvers[name] = (STPIK(hierarchy, velocity_limits=self._limits), hierarchy)
+            self._solvers[name] = (
+                STPIK(hierarchy, **{**THESIS_OPTIONS, "velocity_limits": self._limits}),
+                hierarchy,
+            )
         return self._solvers[name]
 
     def _emit(self, t: float, kind: str, detail: str) -> None:

@@ -72,11 +72,11 @@ def safety_margin(thresholds, value: float) -> float:
 class IKCheck:
     """``IKCheck(robot, suite, config).run(trajectory, scene, q_start)`` -> :class:`IKCheckResult`.
 
-    ``solver``: the registered solver name (:func:`taskqp.make_solver`) simulated, STPIK's fast
-    search by default as in the thesis; it must report each task's error in ``task_errors``."""
+    ``solver``: the registered solver name (:func:`taskqp.make_solver`) simulated, the thesis'
+    STPIK (fast search, "stpik-thesis") by default; it must report each task's error in ``task_errors``."""
 
     def __init__(
-        self, robot: UVMS, suite: TaskSuite, config: IKCheckConfig | None = None, solver: str = "stpik-fast"
+        self, robot: UVMS, suite: TaskSuite, config: IKCheckConfig | None = None, solver: str = "stpik-thesis"
     ) -> None:
         self.solver_name = solver
         self.robot = robot

@@ -22,7 +22,7 @@ from taskqp.planning.replanning import DeltaTEstimator, Observation, ReplanConfi
 from taskqp.planning.suite import SuiteTasks, TaskSuite, build_suite
 from taskqp.planning.trajectory import Trajectory, time_parametrise
 from taskqp.simulation import SimulationLog, simulate
-from taskqp.solvers.stpik.solver import STPIK
+from taskqp.solvers.stpik.solver import STPIK, THESIS_OPTIONS
 
 CLOCKS = ("simulated", "realtime")
 
@@ -302,7 +302,7 @@ def run_combined(
     switch = TrajectorySwitch(trajectory)
     tasks = build_suite(robot, suite, scene0, switch, obstacle_names=perception.all_obstacle_names)
     duration = loop.duration or 1.6 * trajectory.duration + 4.0
-    solver = STPIK(tasks.hierarchy)
+    solver = STPIK(tasks.hierarchy, **THESIS_OPTIONS)  # the thesis' local loop (§5.1)
     state = robot.state(q=q_start)
     planner = None
     try:
@@ -366,5 +366,5 @@ def run_stpik_alone(
         tasks.set_scene(perception.scene_at(t))
         tasks.refresh(s)
 
-    log = simulate(STPIK(tasks.hierarchy), state, duration, dt=dt, on_step=on_step)
+    log = simulate(STPIK(tasks.hierarchy, **THESIS_OPTIONS), state, duration, dt=dt, on_step=on_step)
     return log, tasks

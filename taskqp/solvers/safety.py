@@ -21,8 +21,9 @@ from taskqp.errors import TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
 from tasks import SetBasedTask
 
-#: Depth a step may add past a safety threshold and still pass [task units] (round-off).
-DEPTH_TOLERANCE = 1e-12
+#: Depth a step may add past a safety threshold and still pass [task units] (the QP backends'
+#: primal tolerance is ~1e-9; a tighter one would shrink their exact-at-the-bound solutions).
+DEPTH_TOLERANCE = 1e-9
 #: Halvings of the bisection on the step factor (resolution 2^-BISECTIONS of the step).
 BISECTIONS = 16
 

@@ -58,6 +58,7 @@ from taskqp.solvers.hqp.problem import (
     strictly_active,
 )
 from taskqp.solvers.report import HQPReport
+from taskqp.solvers.safety import OneStepSafety
 
 #: rho of the Tikhonov term: it only has to make every QP strictly convex (the minimum-norm
 #: level does the selection); it biases a level's task rates by ~rho / s_min^2 (< 1e-7 on the
@@ -79,7 +80,8 @@ class HQP:
     ``regularization``: rho of the Tikhonov term (> 0). ``weights``: diagonal W (nv,) of the
     regularisation rho zeta^T W zeta (it picks the minimum-W-norm solution, as Eq. 2.41 does
     in STPIK). ``velocity_limits``: bounds on |zeta| (nv,) (default: vehicle unbounded,
-    joints from the arm; np.inf disables).
+    joints from the arm; np.inf disables). ``safety_check``: the one-step check of
+    :mod:`taskqp.solvers.safety` on the exactly integrated step (default on).
     """
 
     name = "hqp"
@@ -93,6 +95,7 @@ class HQP:
         regularization: float = DEFAULT_REGULARIZATION,
         weights=None,
         velocity_limits=None,
+        safety_check: bool = True,
     ) -> None:
         if not isinstance(hierarchy, Hierarchy):
             raise TaskqpError(f"HQP needs a taskqp.Hierarchy, got {type(hierarchy).__name__}")
@@ -115,6 +118,7 @@ class HQP:
         self._qp_backend = None if self._native is not None else make_backend(backend)
         self._version = hierarchy.version
         self._evaluator = Evaluator(hierarchy, set_based="bounds", dt=self.dt)
+        self._safety = OneStepSafety(hierarchy) if safety_check else None  # taskqp.solvers.safety
 
     # ------------------------------------------------------------------ the cascade
     def _solve_level(self, rows: LevelRows, qp: LevelQP) -> QPResult:
@@ -215,6 +219,9 @@ class HQP:
             raise SolverError(
                 f"HQP ({self.backend}) produced a non-finite solution; check the tasks' Jacobians and gains"
             )
+        safety = self._safety.check(state, zeta, self.dt) if self._safety is not None else None
+        if safety is not None:
+            zeta = safety.zeta
         slacks, binding = self._set_based_outcome(evaluation, zeta)
         return HQPReport(
             zeta=zeta,
@@ -231,6 +238,8 @@ class HQP:
             qps=len(info["status"]),
             iterations=tuple(info["iterations"]),
             status=tuple(info["status"]),
+            safety_factor=1.0 if safety is None else safety.factor,
+            safety_deepened=() if safety is None else safety.deepened,
         )
 
     @staticmethod
