@@ -1,6 +1,17 @@
-"""``taskqp run compare-solvers``: STPIK (fast and exhaustive), HQP on every backend and mink's
-weighted QP on a seeded campaign of random scenes (experiments.kinematic.solver_scenes), in closed loop
-on the kinematic model (taskqp.simulate).
+"""``taskqp run compare-solvers``: STPIK (fast and exhaustive, the thesis' rule), HQP on every backend
+and mink's/pink's weighted QP on a seeded campaign of random scenes (experiments.kinematic.solver_scenes),
+in closed loop on the kinematic model (taskqp.simulate).
+
+Protocols (``--protocols``): "reach" (the target pose as a constant reference) and "tracking"
+(a trapezoidal straight line with a slerp of the orientation from the start pose to the target
+over TRACKING_MOVE_FRACTION of the run, then a hold; tracking errors during the motion).
+
+Statistics (experiments.kinematic.solver_statistics): success rates with 95 % Wilson intervals,
+over reachable targets next to the violation rates; the paired per-scene comparison (exact
+McNemar) of the ``--pair`` solvers; success over reachable at CHECKPOINTS of the run, the
+earliest from which it no longer changes ("converged horizon") and the time the runs take to
+converge. Seeds: the solvers' options were developed on ``--seed 0``; report on held-out seeds
+(HELD_OUT_SEED).
 
 Per solver: success rate (end-effector within SUCCESS_POSITION_TOL and SUCCESS_ANGLE_TOL at
 the end; over all scenes and over the reachable ones), final errors, the largest depth past a
@@ -30,7 +41,9 @@ from experiments.kinematic.solver_scenes import (
     make_robot,
     make_scene,
     start_state,
+    tracking_reference,
 )
+from experiments.kinematic.solver_statistics import paired_comparison, wilson_interval
 from experiments.plotting import new_figure, save
 from robots.rotations import quaternion_to_rotation
 from taskqp import make_solver, simulate, solver_names
@@ -41,7 +54,24 @@ from taskqp.tools.cli import format_table
 from taskqp.tools.registry import Experiment, Option, RunContext
 from tasks.end_effector import rotation_vector
 
-SOLVERS = ("stpik-fast", "stpik-exhaustive", "stpik-sns", *(f"hqp-{b}" for b in BACKENDS), "mink", "pink")
+SOLVERS = (
+    "stpik-fast",
+    "stpik-exhaustive",
+    "stpik-thesis",
+    "stpik-sns",
+    *(f"hqp-{b}" for b in BACKENDS),
+    "mink",
+    "pink",
+)
+PROTOCOLS = ("reach", "tracking")
+#: Fractions of the run at which success over reachable targets is counted (convergence).
+CHECKPOINTS = (0.25, 0.5, 0.75, 1.0)
+#: The tracking protocol moves the reference over this fraction of the run, then holds it.
+TRACKING_MOVE_FRACTION = 0.6
+#: The seed the solver options were developed on is 0; this one is held out for reporting.
+HELD_OUT_SEED = 1
+#: The default paired comparison: STPIK's new default against HQP on proxsuite.
+DEFAULT_PAIR = ("stpik-fast", "hqp-proxqp")
 SUCCESS_POSITION_TOL = 0.01  # [m]
 SUCCESS_ANGLE_TOL = 0.05  # [rad]
 #: Bin edges of the violation histogram (depth past safety, rad or m); 0 gets its own bin.
@@ -72,9 +102,10 @@ def parse_solvers(text: str) -> tuple[str, ...]:
     return names
 
 
-def _pose_errors(hierarchy, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Position [m] and angle [rad] errors of logged EE pose values [p, rotation vector]."""
-    desired, _ = hierarchy.task("ee_pose").reference(0.0)
+def _pose_errors(hierarchy, values: np.ndarray, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Position [m] and angle [rad] errors of logged EE pose values [p, rotation vector] from the
+    reference at time ``t`` [s]."""
+    desired, _ = hierarchy.task("ee_pose").reference(t)
     R_target = quaternion_to_rotation(desired[3:])
     position = np.linalg.norm(values[:, :3] - desired[:3], axis=1)
     angle = np.array([np.linalg.norm(pin.log3(pin.exp3(w) @ R_target.T)) for w in values[:, 3:]])
@@ -111,6 +142,7 @@ class SceneJob:
     dt: float
     solvers: tuple[str, ...]
     arm: str = DEFAULT_ARM
+    protocol: str = "reach"
 
 
 def run_scene(job: SceneJob) -> dict:
@@ -118,9 +150,12 @@ def run_scene(job: SceneJob) -> dict:
     duration, dt, solvers = job.duration, job.dt, job.solvers
     scene = make_scene(job.index, job.seed, job.arm)
     robot = make_robot(scene.robot, scene.arm)
+    move = TRACKING_MOVE_FRACTION * duration
     runs = {}
     for name in solvers:
         hierarchy = build_hierarchy(scene, robot)
+        if job.protocol == "tracking":
+            hierarchy.task("ee_pose").set_target(tracking_reference(scene, robot, move))
         try:
             log = simulate(make_solver(name, hierarchy, dt=dt), start_state(scene, robot), duration, dt=dt)
         except TaskqpError as err:
@@ -128,13 +163,15 @@ def run_scene(job: SceneJob) -> dict:
             continue
         p, R = robot.frame_pose(log.final_state)
         values = np.vstack((log.values["ee_pose"], np.concatenate((p, rotation_vector(R)))[None, :]))
-        position, angle = _pose_errors(hierarchy, values)
+        position, angle = _pose_errors(hierarchy, values, duration)
         within = (position <= SUCCESS_POSITION_TOL) & (angle <= SUCCESS_ANGLE_TOL)
         outside = np.flatnonzero(~within)
         converged_at = None if not within[-1] else int(outside[-1] + 1 if outside.size else 0)
         depths = _depths(log)
+        steps = len(within) - 1
         runs[name] = {
             "success": bool(within[-1]),
+            "success_at": [bool(within[int(round(c * steps))]) for c in CHECKPOINTS],
             "final_position_error_m": float(position[-1]),
             "final_angle_error_rad": float(angle[-1]),
             "depth_past_safety": depths["safety"],
@@ -143,7 +180,35 @@ def run_scene(job: SceneJob) -> dict:
             "steps_to_converge": converged_at,
             "step_times_s": log.solve_time,
         }
-    return {"scene": scene.describe(), "runs": runs}
+        if job.protocol == "tracking":
+            moving = log.t <= move
+            reference = np.array([hierarchy.task("ee_pose").reference(t)[0][:3] for t in log.t[moving]])
+            error = np.linalg.norm(log.values["ee_pose"][moving, :3] - reference, axis=1)
+            runs[name]["tracking_position_rms_m"] = float(np.sqrt(np.mean(error**2)))
+            runs[name]["tracking_position_max_m"] = float(error.max())
+    return {"scene": {**scene.describe(), "protocol": job.protocol}, "runs": runs}
+
+
+def _rate(successes: int, n: int) -> dict:
+    """A rate with its 95 % Wilson interval."""
+    low, high = wilson_interval(successes, n)
+    return {"count": successes, "n": n, "rate": successes / n if n else None, "ci95": [low, high]}
+
+
+def _convergence(reachable: list[dict], dt: float) -> dict:
+    """Success over reachable at each checkpoint, the converged horizon and the time to converge."""
+    counts = [sum(m["success_at"][k] for m in reachable) for k in range(len(CHECKPOINTS))]
+    horizon = next(c for k, c in enumerate(CHECKPOINTS) if all(x == counts[-1] for x in counts[k:]))
+    steps = [m["steps_to_converge"] for m in reachable if m["steps_to_converge"] is not None]
+    return {
+        "checkpoints": list(CHECKPOINTS),
+        "successes_at": counts,
+        "converged_horizon_fraction": horizon,
+        "time_to_converge_s": {
+            "median": float(np.median(steps)) * dt if steps else None,
+            "p90": float(np.percentile(steps, 90)) * dt if steps else None,
+        },
+    }
 
 
 def _percentiles(samples: np.ndarray) -> dict[str, float]:
@@ -155,7 +220,7 @@ def _percentiles(samples: np.ndarray) -> dict[str, float]:
     }
 
 
-def _aggregate(results: list[dict], solvers: tuple[str, ...]) -> dict:
+def _aggregate(results: list[dict], solvers: tuple[str, ...], dt: float = 0.01) -> dict:
     summary = {}
     for name in solvers:
         runs = [(r["scene"], r["runs"][name]) for r in results]
@@ -189,8 +254,43 @@ def _aggregate(results: list[dict], solvers: tuple[str, ...]) -> dict:
             "steps_to_converge": {"median": _median(steps), "mean": float(np.mean(steps)) if steps else None},
             "time_per_step_us": _percentiles(times),
             "failures": sorted({m["failed"] for _, m in runs if "failed" in m}),
+            "reachable": _rate(sum(m["success"] for m in reachable), n_reachable),
+            "violations": {
+                "past_safety": _rate(
+                    sum(m["depth_past_safety"] > VIOLATION_BINS[1] for _, m in done), len(runs)
+                ),
+                "deepened_past_safety": _rate(
+                    sum(m["safety_depth_growth"] > VIOLATION_BINS[1] for _, m in done), len(runs)
+                ),
+                "past_physical": _rate(
+                    sum(m["depth_past_physical"] > VIOLATION_BINS[1] for _, m in done), len(runs)
+                ),
+            },
+            "convergence": _convergence(reachable, dt),
         }
+        tracking = [m for _, m in done if "tracking_position_rms_m" in m]
+        if tracking:
+            summary[name]["tracking_position_rms_m"] = {
+                "median": _median([m["tracking_position_rms_m"] for m in tracking]),
+                "max": _max([m["tracking_position_max_m"] for m in tracking]),
+            }
     return summary
+
+
+def _paired(results: list[dict], pair: tuple[str, str]) -> dict | None:
+    """The paired comparison of the ``pair`` on the reachable scenes both ran (failed = no success)."""
+    a, b = pair
+    if not results or a not in results[0]["runs"] or b not in results[0]["runs"]:
+        return None
+    rows = [r for r in results if r["scene"]["reachable"]]
+    return {
+        "a": a,
+        "b": b,
+        **paired_comparison(
+            [bool(r["runs"][a].get("success", False)) for r in rows],
+            [bool(r["runs"][b].get("success", False)) for r in rows],
+        ),
+    }
 
 
 def _median(values) -> float | None:
@@ -205,11 +305,17 @@ def _table(summary: dict) -> list[dict]:
     rows = []
     for name, s in summary.items():
         t = s["time_per_step_us"]
+        reach = s["reachable"]
+        low, high = reach["ci95"]
+        past = s["violations"]["past_safety"]
         rows.append(
             {
                 "solver": name,
                 "success": f"{s['success_rate']:.0%}",
-                "reachable": f"{s['success_rate_reachable']:.0%}",
+                "reachable [95% CI]": f"{reach['count']}/{reach['n']} {s['success_rate_reachable']:.0%} "
+                f"[{low:.0%}, {high:.0%}]",
+                "conv. horizon": f"{s['convergence']['converged_horizon_fraction']:.2f} T",
+                "past safety %": f"{past['rate']:.0%}" if past["rate"] is not None else None,
                 "pos err med [mm]": None
                 if s["final_position_error_m"]["median"] is None
                 else s["final_position_error_m"]["median"] * 1e3,
@@ -227,7 +333,7 @@ def _table(summary: dict) -> list[dict]:
     return rows
 
 
-def _figures(results: list[dict], solvers: tuple[str, ...], out_dir) -> None:
+def _figures(results: list[dict], solvers: tuple[str, ...], out_dir, suffix: str = "") -> None:
     fig, axes = new_figure(1, 1, size=(10.0, 4.5))
     ax = axes[0, 0]
     samples = [
@@ -243,7 +349,7 @@ def _figures(results: list[dict], solvers: tuple[str, ...], out_dir) -> None:
     ax.set_yscale("log")
     ax.set_ylabel("time per step [us]")
     ax.set_title("Time per control step (whiskers 1.5 IQR, outliers hidden)")
-    save(fig, out_dir / "time_per_step.png")
+    save(fig, out_dir / f"time_per_step{suffix}.png")
 
     fig, axes = new_figure(1, 1, size=(10.0, 4.5))
     ax = axes[0, 0]
@@ -264,7 +370,60 @@ def _figures(results: list[dict], solvers: tuple[str, ...], out_dir) -> None:
     ax.set_ylabel("scenes")
     ax.legend(fontsize=7, ncol=2)
     ax.set_title("Safety-threshold violations per scene")
-    save(fig, out_dir / "violations.png")
+    save(fig, out_dir / f"violations{suffix}.png")
+
+
+def parse_protocols(text: str) -> tuple[str, ...]:
+    """The ``--protocols`` option: a comma list of :data:`PROTOCOLS`.
+
+    Args:
+        text: e.g. "reach,tracking".
+
+    Returns:
+        The protocols, in the order given.
+
+    Raises:
+        TaskqpError: an unknown, repeated or missing name.
+    """
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names or len(set(names)) != len(names) or any(n not in PROTOCOLS for n in names):
+        raise TaskqpError(f"--protocols {text!r}: give a comma list of {', '.join(PROTOCOLS)}")
+    return names
+
+
+def _run_protocol(ctx: RunContext, protocol: str, solvers: tuple[str, ...], pair, arm: str) -> dict:
+    options = ctx.options
+    scenes, duration, dt = options["scenes"], options["duration"], options["dt"]
+    jobs = [SceneJob(i, options["seed"], duration, dt, solvers, arm, protocol) for i in range(scenes)]
+    results = run_campaign(
+        run_scene,
+        jobs,
+        workers=options["workers"] or None,
+        scheduler=options["scheduler"] or None,
+        progress=ctx.progress,
+        label=f"compare-solvers {protocol}",
+    )
+    summary = _aggregate(results, solvers, dt)
+    suffix = "" if protocol == "reach" else f"_{protocol}"
+    _figures(results, solvers, ctx.out_dir, suffix)
+    table = _table(summary)
+    print(f"protocol: {protocol}")
+    print(format_table(table))
+    paired = _paired(results, pair)
+    if paired is not None:
+        print(
+            f"paired ({paired['a']} vs {paired['b']}, reachable scenes): both {paired['both']}, only "
+            f"{paired['a']} {paired['only_a']}, only {paired['b']} {paired['only_b']}, neither "
+            f"{paired['neither']}; exact McNemar p = {paired['p_value']:.3g}"
+        )
+    per_scene = [
+        {
+            **r["scene"],
+            "runs": {n: {k: v for k, v in m.items() if k != "step_times_s"} for n, m in r["runs"].items()},
+        }
+        for r in results
+    ]
+    return {"solvers": summary, "table": table, "paired": paired, "per_scene": per_scene}
 
 
 def run(ctx: RunContext) -> dict:
@@ -273,39 +432,30 @@ def run(ctx: RunContext) -> dict:
     if scenes < 1 or options["workers"] < 0:
         raise TaskqpError(f"--scenes must be >= 1 and --workers >= 0, got {scenes} and {options['workers']}")
     solvers = parse_solvers(options["solvers"])
+    protocols = parse_protocols(options.get("protocols", "reach"))
+    pair_text = options.get("pair", ",".join(DEFAULT_PAIR))
+    pair = tuple(n.strip() for n in pair_text.split(","))
+    if len(pair) != 2:
+        raise TaskqpError(f"--pair must name two solvers (a,b), got {pair_text!r}")
     arm = options.get("robot", DEFAULT_ARM)
     make_robot("jaco2", arm)  # an unknown arm fails here, before the campaign starts
-    jobs = [SceneJob(i, options["seed"], duration, dt, solvers, arm) for i in range(scenes)]
-    results = run_campaign(
-        run_scene,
-        jobs,
-        workers=options["workers"] or None,
-        scheduler=options["scheduler"] or None,
-        progress=ctx.progress,
-        label="compare-solvers",
-    )
-    summary = _aggregate(results, solvers)
-    _figures(results, solvers, ctx.out_dir)
-    table = _table(summary)
-    print(format_table(table))
-    per_scene = [
-        {
-            **r["scene"],
-            "runs": {n: {k: v for k, v in m.items() if k != "step_times_s"} for n, m in r["runs"].items()},
-        }
-        for r in results
-    ]
-    return {
+    out = {
         "scenes": scenes,
         "robot": arm,
         "seed": options["seed"],
+        "held_out": options["seed"] != 0,
         "duration_s": duration,
         "dt_s": dt,
         "tolerances": {"position_m": SUCCESS_POSITION_TOL, "angle_rad": SUCCESS_ANGLE_TOL},
-        "solvers": summary,
-        "table": table,
-        "per_scene": per_scene,
+        "protocols": list(protocols),
     }
+    for protocol in protocols:
+        result = _run_protocol(ctx, protocol, solvers, pair, arm)
+        if protocol == "reach":  # the reach protocol's results at the top level, as before
+            out.update(result)
+        else:
+            out[protocol] = result
+    return out
 
 
 EXPERIMENT = Experiment(
@@ -331,6 +481,12 @@ EXPERIMENT = Experiment(
             str,
             "",
             "comma-separated solver names from the taskqp.solvers registry (default: all built-in)",
+        ),
+        Option(
+            "protocols", str, "reach", "comma list: reach (constant target), tracking (line + slerp, hold)"
+        ),
+        Option(
+            "pair", str, ",".join(DEFAULT_PAIR), "the two solvers compared scene by scene (exact McNemar)"
         ),
         Option("workers", int, 0, "local worker processes; 0: one per core, 1: in this process"),
         Option(

@@ -234,4 +234,55 @@ def build_hierarchy(scene: Scene, robot: robots.UVMS) -> Hierarchy:
     return Hierarchy(levels)
 
 
-__all__ = ["Scene", "build_hierarchy", "make_robot", "make_scene", "start_state"]
+class SlerpOrientation:
+    """R(t) = exp(s(t) theta a) R_0 from R_0 to R_1 (theta a = log(R_1 R_0^T), inertial axes) with
+    the trapezoidal s(t) over ``duration`` [s]: ``(quaternion [w, x, y, z], omega [rad/s])``."""
+
+    def __init__(self, R0: np.ndarray, R1: np.ndarray, duration: float) -> None:
+        import pinocchio as pin
+
+        self._exp3 = pin.exp3
+        self.R0 = np.array(R0, dtype=float)
+        self.rotation = pin.log3(np.asarray(R1, dtype=float) @ self.R0.T)
+        self.duration = float(duration)
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        from taskqp.trajectories import trapezoidal
+
+        s, sdot = trapezoidal(t, self.duration)
+        return rotation_to_quaternion(self._exp3(s * self.rotation) @ self.R0), sdot * self.rotation
+
+
+def tracking_reference(scene: Scene, robot: robots.UVMS, move_duration: float):
+    """The tracking protocol's reference: from the start pose of the end-effector to the scene's
+    target along a straight line with a trapezoidal profile and a slerp of the orientation over
+    ``move_duration`` [s], then held (taskqp.trajectories.Segment / PoseTrajectory).
+
+    Args:
+        scene: the scene.
+        robot: its robot.
+        move_duration: the time of the motion [s] (> 0).
+
+    Returns:
+        A callable t -> ([p, quaternion], [p_dot, omega]) for EndEffectorPose.set_target.
+    """
+    from robots.rotations import quaternion_to_rotation
+    from taskqp.trajectories import PoseTrajectory, Segment
+
+    p0, R0 = robot.frame_pose(start_state(scene, robot))
+    R1 = quaternion_to_rotation(np.array(scene.target_quaternion))
+    return PoseTrajectory(
+        Segment(p0, np.array(scene.target_position), move_duration),
+        SlerpOrientation(R0, R1, move_duration),
+    )
+
+
+__all__ = [
+    "Scene",
+    "SlerpOrientation",
+    "build_hierarchy",
+    "make_robot",
+    "make_scene",
+    "start_state",
+    "tracking_reference",
+]
