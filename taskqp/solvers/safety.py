@@ -21,9 +21,12 @@ from taskqp.errors import TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
 from tasks import SetBasedTask
 
-#: Depth a step may add past a safety threshold and still pass [task units] (the QP backends'
-#: primal tolerance is ~1e-9; a tighter one would shrink their exact-at-the-bound solutions).
-DEPTH_TOLERANCE = 1e-9
+#: Depth a step may add past a safety threshold and still pass [task units: m or rad]. The QP
+#: backends meet a bound to their primal tolerance (1e-9..1e-7, interior-point ones looser): a
+#: tighter value shrinks their at-the-bound steps to a crawl for nothing. 1e-6 is also the depth
+#: compare-solvers counts as a violation. Steps that cross by round-off are pulled back by the
+#: next one (HQP's bound and STPIK's activated rate both point inside past the threshold).
+DEPTH_TOLERANCE = 1e-6
 #: Halvings of the bisection on the step factor (resolution 2^-BISECTIONS of the step).
 BISECTIONS = 16
 
