@@ -1,0 +1,74 @@
+"""The one-step safety check (taskqp.solvers.safety) on a fast vehicle near its minimum altitude."""
+
+import numpy as np
+import pytest
+
+import taskqp
+import tasks
+from taskqp import HQP, STPIK, Hierarchy
+from taskqp.solvers.safety import DEPTH_TOLERANCE, OneStepSafety
+
+DT = 0.01
+MINIMUM = 1.0  # [m]
+
+
+def _at_minimum_altitude(uvms):
+    """Level vehicle exactly at its minimum altitude above a flat seabed 6 m deep (NED)."""
+    seabed = tasks.FlatSeabed(6.0)
+    state = uvms.state(position=[0.0, 0.0, 6.0 - MINIMUM], rpy=[0.0, 0.0, 0.0], q=np.full(7, 0.3))
+    altitude = tasks.MinimumAltitude(uvms, seabed, MINIMUM)
+    return altitude, state
+
+
+def test_nose_down_surge_sinks_although_the_first_order_prediction_says_not(uvms):
+    """Surge 1.5 m/s with a nose-down pitch rate: J zeta = 0 for the altitude (level vehicle),
+    but the exactly integrated step curves down ~u q dt^2 / 2; the check shrinks the step until
+    the altitude does not drop, and leaves a harmless step alone."""
+    altitude, state = _at_minimum_altitude(uvms)
+    check = OneStepSafety(Hierarchy([altitude, tasks.VehicleAttitude(uvms)]))
+    zeta = np.zeros(uvms.nv)
+    zeta[0], zeta[4] = 1.5, -2.0  # surge [m/s], pitch rate [rad/s] (nose down in NED)
+    assert abs(float(altitude.jacobian(state)[0] @ zeta)) < 1e-9  # first order: no sinking
+    sunk = altitude.value(uvms.integrate(state, zeta, DT))[0]
+    assert sunk < MINIMUM - 1e-5  # the exact step goes past the minimum
+    outcome = check.check(state, zeta, DT)
+    assert 0.0 < outcome.factor < 1.0 and outcome.deepened == ("vehicle_minimum_altitude",)
+    after = altitude.value(uvms.integrate(state, outcome.zeta, DT))[0]
+    assert after >= MINIMUM - DEPTH_TOLERANCE
+    np.testing.assert_allclose(outcome.zeta, outcome.factor * zeta)
+    harmless = np.zeros(uvms.nv)
+    harmless[2] = -0.5  # heave up
+    passed = check.check(state, harmless, DT)
+    assert passed.factor == 1.0 and passed.deepened == () and passed.zeta is harmless
+
+
+@pytest.mark.parametrize("solver", ["stpik", "hqp"])
+def test_solvers_apply_the_check_with_the_loop_dt(uvms, solver):
+    """STPIK (dt from the constructor or solve) and HQP run the check; the returned step leaves
+    the altitude no deeper past its minimum, with a vehicle the arm task drives down fast."""
+    altitude, state = _at_minimum_altitude(uvms)
+    p, R = uvms.frame_pose(state)
+    pose = tasks.EndEffectorPose(uvms, (p + [1.5, 0.0, 0.3], R), gain=5.0)
+    pitch = tasks.VehicleAttitude(uvms, [0.0, -0.6], gain=10.0)  # asks for a fast nose-down pitch
+    hierarchy = Hierarchy([altitude, pitch, pose])
+    if solver == "stpik":
+        unchecked = STPIK(hierarchy, velocity_limits=np.inf, safety_check=False).solve(state, 0.0, dt=DT)
+        made = STPIK(hierarchy, velocity_limits=np.inf)
+        report = made.solve(state, 0.0, dt=DT)
+        assert (
+            STPIK(hierarchy, velocity_limits=np.inf, dt=DT).solve(state).safety_factor == report.safety_factor
+        )
+        assert made.solve(state).safety_factor == 1.0  # no dt anywhere: no check
+    else:
+        unchecked = HQP(hierarchy, dt=DT, velocity_limits=np.inf, safety_check=False).solve(state)
+        report = HQP(hierarchy, dt=DT, velocity_limits=np.inf).solve(state)
+    assert altitude.value(uvms.integrate(state, unchecked.zeta, DT))[0] < MINIMUM - 10 * DEPTH_TOLERANCE
+    assert report.safety_factor < 1.0 and report.safety_deepened == ("vehicle_minimum_altitude",)
+    after = altitude.value(uvms.integrate(state, report.zeta, DT))[0]
+    assert after >= MINIMUM - DEPTH_TOLERANCE
+
+
+def test_check_rejects_a_bad_dt(uvms):
+    altitude, state = _at_minimum_altitude(uvms)
+    with pytest.raises(taskqp.TaskqpError, match="dt"):
+        OneStepSafety(Hierarchy([altitude])).check(state, np.zeros(uvms.nv), 0.0)
