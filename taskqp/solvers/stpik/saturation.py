@@ -141,7 +141,8 @@ def saturate_in_null_space(
     reference = zeta / w_inv_sqrt if w_inv_sqrt is not None else zeta
     accept = no_further_out(active, reference, admissibility)
     blocks = _branch_blocks(equality, active, flags)
-    best, best_held = zeta, ()
+    best: np.ndarray = zeta
+    best_held: tuple[int, ...] = ()
     for _ in range(recursion.nv):
         ratios = np.abs(zeta) * inverse_limits
         j = int(np.argmax(ratios))

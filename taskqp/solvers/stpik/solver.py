@@ -180,7 +180,8 @@ class STPIK:
         zeta, scale = uniform_scale(zeta, self._inverse_limits)
         at_limit = tuple(np.flatnonzero(np.abs(zeta) * self._inverse_limits >= 1.0 - 1e-9).tolist())
         step = self.dt if dt is None else dt
-        factor, deepened = 1.0, ()
+        factor = 1.0
+        deepened: tuple[str, ...] = ()
         if self._safety is not None and step is not None:
             outcome = self._safety.check(state, zeta, step)
             zeta, factor, deepened = outcome.zeta, outcome.factor, outcome.deepened
