@@ -82,3 +82,49 @@ def test_compare_solvers_on_a_shipped_urdf_arm_with_chosen_solvers(tmp_path):
     assert [s["robot"] for s in summary["per_scene"]] == ["jaco2", "uvms"]
     assert all(s["arm"] == "oberon7" for s in summary["per_scene"])
     assert cli.main(args[:-1] + ["stpik-fast,nope"]) == 2  # unknown solver: a clear error
+
+
+def test_compare_solvers_tracking_protocol_statistics(tmp_path):
+    """--protocols reach,tracking: both summaries with Wilson intervals, violation rates,
+    convergence checkpoints and the paired comparison; the tracking reference starts at the
+    end-effector's start pose and ends at the target."""
+    args = ["run", "compare-solvers", "--out", str(tmp_path), "--scenes", "2", "--duration", "1.0"]
+    args += ["--workers", "1", "--solvers", "stpik-fast,hqp-proxqp", "--protocols", "reach,tracking"]
+    assert cli.main(args) == 0
+    summary = json.loads((tmp_path / "compare-solvers" / "summary.json").read_text())
+    assert summary["protocols"] == ["reach", "tracking"]
+    for result in (summary, summary["tracking"]):
+        for stats in result["solvers"].values():
+            low, high = stats["reachable"]["ci95"]
+            assert 0.0 <= low <= high <= 1.0 and stats["reachable"]["n"] <= 2
+            assert set(stats["violations"]) == {"past_safety", "deepened_past_safety", "past_physical"}
+            assert len(stats["convergence"]["successes_at"]) == 4
+        assert result["paired"]["a"] == "stpik-fast" and result["paired"]["b"] == "hqp-proxqp"
+    for stats in summary["tracking"]["solvers"].values():
+        assert stats["tracking_position_rms_m"]["median"] >= 0.0
+    assert cli.main(args[:-1] + ["reach,nope"]) == 2
+
+
+def test_tracking_reference_runs_from_the_start_pose_to_the_target():
+    from experiments.kinematic.solver_scenes import make_robot, make_scene, start_state, tracking_reference
+    from robots.rotations import quaternion_to_rotation
+
+    scene = make_scene(1, 0)
+    robot = make_robot(scene.robot, scene.arm)
+    reference = tracking_reference(scene, robot, 2.0)
+    p0, R0 = robot.frame_pose(start_state(scene, robot))
+    start, rate0 = reference(0.0)
+    end, rate_end = reference(2.5)
+    np.testing.assert_allclose(start[:3], p0, atol=1e-12)
+    np.testing.assert_allclose(quaternion_to_rotation(start[3:]), R0, atol=1e-12)
+    np.testing.assert_allclose(end[:3], scene.target_position, atol=1e-12)
+    np.testing.assert_allclose(
+        quaternion_to_rotation(end[3:]), quaternion_to_rotation(np.array(scene.target_quaternion)), atol=1e-9
+    )
+    np.testing.assert_allclose(np.r_[rate0, rate_end], 0.0, atol=1e-12)
+    h = 1e-6  # the angular rate is the derivative of the slerp (finite differences)
+    Ra, Rb = (quaternion_to_rotation(reference(t)[0][3:]) for t in (1.0 - h, 1.0 + h))
+    import pinocchio as pin
+
+    omega = pin.log3(Rb @ Ra.T) / (2 * h)
+    np.testing.assert_allclose(reference(1.0)[1][3:], omega, atol=1e-6)
