@@ -5,8 +5,11 @@ integration on SE(3) x R^n (:meth:`robots.UVMS.integrate`), not the first-order 
 sigma + J zeta dt the solver reasoned with. When the arm saturates the vehicle may move fast
 and the two differ (e.g. a vehicle sinking past its minimum altitude while J zeta dt said it
 would not). The check: no set-based task of the hierarchy may end the step deeper past its
-safety threshold than it starts it (depth d(sigma) >= 0, :meth:`tasks.Thresholds.classify`),
-beyond :data:`DEPTH_TOLERANCE`; when it would, zeta is shrunk by the largest factor
+safety threshold (depth d(sigma) >= 0, :meth:`tasks.Thresholds.classify`) than
+max(d at the start + ROUND_OFF, DEPTH_TOLERANCE): a task may cross into a DEPTH_TOLERANCE band
+past the threshold (the QP backends meet a bound only to their primal accuracy), never deeper
+than it was beyond that band, so no creeping by a tolerance per step; when it would, zeta is
+shrunk by the largest factor
 s in [0, 1] found by bisection (:data:`BISECTIONS` halvings) for which it does not (s = 0
 always passes: the state, and so every depth, stays).
 """
@@ -21,12 +24,13 @@ from taskqp.errors import TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
 from tasks import SetBasedTask
 
-#: Depth a step may add past a safety threshold and still pass [task units: m or rad]. The QP
-#: backends meet a bound to their primal tolerance (1e-9..1e-7, interior-point ones looser): a
-#: tighter value shrinks their at-the-bound steps to a crawl for nothing. 1e-6 is also the depth
-#: compare-solvers counts as a violation. Steps that cross by round-off are pulled back by the
-#: next one (HQP's bound and STPIK's activated rate both point inside past the threshold).
+#: The band past a safety threshold a step may end in [task units: m or rad]. The QP backends
+#: meet a bound to their primal tolerance (1e-9..1e-7, interior-point ones looser): a tighter
+#: band shrinks their at-the-bound steps to a crawl for nothing. 1e-6 is also the depth
+#: compare-solvers counts as a violation.
 DEPTH_TOLERANCE = 1e-6
+#: Depth a step beyond that band may add (round-off) [task units].
+ROUND_OFF = 1e-12
 #: Halvings of the bisection on the step factor (resolution 2^-BISECTIONS of the step).
 BISECTIONS = 16
 
@@ -85,7 +89,7 @@ class OneStepSafety:
         tasks = self._set_based()
         if not tasks:
             return SafetyOutcome(zeta, 1.0, ())
-        limit = self._depths(state) + DEPTH_TOLERANCE
+        limit = np.maximum(self._depths(state) + ROUND_OFF, DEPTH_TOLERANCE)
         integrate = self.robot.integrate
 
         def excess(factor: float) -> np.ndarray:
@@ -105,4 +109,4 @@ class OneStepSafety:
         return SafetyOutcome(zeta * low, low, deepened)
 
 
-__all__ = ["BISECTIONS", "DEPTH_TOLERANCE", "OneStepSafety", "SafetyOutcome"]
+__all__ = ["BISECTIONS", "DEPTH_TOLERANCE", "ROUND_OFF", "OneStepSafety", "SafetyOutcome"]
