@@ -60,6 +60,7 @@ from taskqp.solvers.hqp.problem import (
     strictly_active,
 )
 from taskqp.solvers.report import HQPReport
+from taskqp.solvers.safety import OneStepSafety
 
 #: rho of the Tikhonov term: it only has to make every QP strictly convex (the minimum-norm
 #: level does the selection); it biases a level's task rates by ~rho / s_min^2 (< 1e-7 on the
@@ -95,7 +96,8 @@ class HQP:
     re-solved on ("auto": :data:`FALLBACK_BACKENDS`; None: none, the failure raises).
     ``backend_options``: keyword arguments of the backend (e.g. ``{"max_iter": 200}`` for
     proxqp). :func:`taskqp.simulate` sets ``dt`` to its control period
-    (:meth:`use_control_period`).
+    (:meth:`use_control_period`). ``safety_check``: the one-step check of
+    :mod:`taskqp.solvers.safety` on the exactly integrated step (default on).
     """
 
     name = "hqp"
@@ -111,6 +113,7 @@ class HQP:
         velocity_limits=None,
         fallback: str | None = "auto",
         backend_options: dict | None = None,
+        safety_check: bool = True,
     ) -> None:
         if not isinstance(hierarchy, Hierarchy):
             raise TaskqpError(f"HQP needs a taskqp.Hierarchy, got {type(hierarchy).__name__}")
@@ -145,6 +148,7 @@ class HQP:
         self._fallbacks: list[str] = []  # this step's fallbacks, for the report
         self._version = hierarchy.version
         self._evaluator = Evaluator(hierarchy, set_based="bounds", dt=self.dt)
+        self._safety = OneStepSafety(hierarchy) if safety_check else None  # taskqp.solvers.safety
 
     def use_control_period(self, dt: float) -> None:
         """Take the control period of the loop running this solver (the next-step constraints
@@ -276,6 +280,9 @@ class HQP:
             raise SolverError(
                 f"HQP ({self.backend}) produced a non-finite solution; check the tasks' Jacobians and gains"
             )
+        safety = self._safety.check(state, zeta, self.dt) if self._safety is not None else None
+        if safety is not None:
+            zeta = safety.zeta
         slacks, binding = self._set_based_outcome(evaluation, zeta)
         return HQPReport(
             zeta=zeta,
@@ -293,6 +300,8 @@ class HQP:
             iterations=tuple(info["iterations"]),
             status=tuple(info["status"]),
             fallbacks=tuple(self._fallbacks),
+            safety_factor=1.0 if safety is None else safety.factor,
+            safety_deepened=() if safety is None else safety.deepened,
         )
 
     @staticmethod
