@@ -21,9 +21,15 @@ E2 = np.eye(7)[1]
 
 def _stpik(hierarchy, search):
     """The solver with every option the pinned rule depends on stated (the thesis' rule: highest
-    norm among admissible branches, a tie to fewer tasks on; when STPIK gains an admissibility
-    option, pass the thesis' one, admissibility="thesis", here)."""
-    return STPIK(hierarchy, search=search, damping="none", velocity_limits=np.inf, saturation="scale")
+    norm among admissible branches, a tie to fewer tasks on)."""
+    return STPIK(
+        hierarchy,
+        search=search,
+        damping="none",
+        velocity_limits=np.inf,
+        saturation="scale",
+        admissibility="thesis",
+    )
 
 
 def _upper_limit(robot, name, safety):
