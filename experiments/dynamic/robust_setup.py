@@ -4,12 +4,14 @@ matching of the adaptive law's integral action to the PI's K_I."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 import robots
 from robots import arms
+from robots.vehicle.sensors import NavigationSensors
 from taskqp.control.switched import LayerGains, SwitchedLayer
 from taskqp.control.tuning import axis_integral_rates, matched_adaptation_rates
 from taskqp.mission import Mission, run_mission
@@ -78,23 +80,27 @@ class RunSpec:
     backend: str
     keep_trace: bool = False
     law_switches: tuple = ()  # ((time [s], law), ...) run-time switches of the dynamic layer
+    hull: Callable = robots.robust_auv  # module-level factory of the VehicleParameters (picklable)
+    current: robots.OceanCurrent = CURRENT
+    sensors: NavigationSensors | None = None  # None: NavigationSensors() defaults
 
 
 _CACHE: dict = {}
 
 
-def _world():
-    if "world" not in _CACHE:
-        vehicle = robots.robust_auv()
+def _world(hull: Callable = robots.robust_auv):
+    key = f"{hull.__module__}.{hull.__qualname__}"
+    if key not in _CACHE:
+        vehicle = hull()
         robot = robots.UVMS(arms.kinova_gen3_7dof(), vehicle=vehicle)
-        _CACHE["world"] = (robot, SwitchedLayer(vehicle, robots.robust_actuators(), DT))
-    return _CACHE["world"]
+        _CACHE[key] = (robot, SwitchedLayer(vehicle, robots.robust_actuators(), DT))
+    return _CACHE[key]
 
 
 def run_one(spec: RunSpec) -> dict:
     """Run a :class:`RunSpec`; returns the completion time, the per-sample norms of s (3.47)
     (linear, angular; float32) and, with ``keep_trace``, a trace for the figures."""
-    robot, layer = _world()
+    robot, layer = _world(spec.hull)
     log = run_mission(
         spec.mission,
         robot,
@@ -102,7 +108,8 @@ def run_one(spec: RunSpec) -> dict:
         spec.gains,
         position=spec.position,
         yaw=spec.yaw,
-        current=CURRENT,
+        current=spec.current,
+        sensors=spec.sensors,
         seed=spec.seed,
         max_duration=spec.max_duration,
         tail=spec.tail,

@@ -59,9 +59,9 @@ THESIS = {
 TAIL = 60.0
 
 
-def waypoint_mission(legs: int, law: str):
+def waypoint_mission(legs: int, law: str, max_speed: float = 0.3, timeout: float = 200.0):
     goals = [
-        {"type": "goal", "goal": [*w, DEPTH], "timeout": 200.0, "max_speed": 0.3}
+        {"type": "goal", "goal": [*w, DEPTH], "timeout": timeout, "max_speed": max_speed}
         for w in WAYPOINTS[1 : 1 + legs]
     ]
     return mission_from_dict({"seabed_depth": SEABED_DEPTH, "law": law, "action": goals}, "robust-waypoints")

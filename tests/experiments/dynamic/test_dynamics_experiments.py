@@ -79,6 +79,27 @@ def test_robust_waypoints_short(tmp_path):
     assert summary["comparisons"]["shipped"]["k_l"]["n"] == 1
 
 
+def test_turn_variants_short(tmp_path):
+    """robust-why, one seed, one 90 deg turn: with the current an inertial constant the adaptive law wins
+    (k_l > 1.05; the thesis' argument), without current both laws give nearly the same errors."""
+    summary = run(
+        tmp_path,
+        "robust-why",
+        "--variants",
+        "turn-isotropic-hull,turn-no-current",
+        "--seeds",
+        "1",
+        "--turns",
+        "1",
+        "--workers",
+        "1",
+    )
+    table = summary["variants"]
+    assert table["turn-isotropic-hull"]["k_l"]["mean"] > 1.05
+    assert table["turn-no-current"]["k_l"]["mean"] == pytest.approx(1.0, abs=0.05)
+    assert table["turn-no-current"]["k_a"]["mean"] == pytest.approx(1.0, abs=0.05)
+
+
 def test_robust_mission_short(tmp_path):
     """robust-mission for 40 s with a run-time switch to the PI at 5 s: HOLD -> A_a -> HOLD -> A_g."""
     summary = run(tmp_path, "robust-mission", "--max-duration", "40", "--switch-at", "5")
