@@ -38,25 +38,44 @@ from taskqp.tools.registry import Experiment, Option, RunContext
 ISOTROPIC_DRAG = 150.0
 
 
+def _hull(added_mass: bool, drag: bool) -> robots.VehicleParameters:
+    """The ROBUST-like hull with isotropic translational added mass (no Munk moment) and/or
+    isotropic, purely linear translational drag (:data:`ISOTROPIC_DRAG`)."""
+    base = robots.robust_auv()
+    added = np.array(base.added_mass, dtype=float)
+    linear = np.array(base.linear_damping, dtype=float)
+    quadratic = np.array(base.quadratic_damping, dtype=float)
+    if added_mass:
+        added[:3, :3] = np.eye(3) * np.mean(np.diag(added)[:3])
+    if drag:
+        linear[:3] = ISOTROPIC_DRAG
+        quadratic[:3] = 0.0
+    what = " and ".join(n for n, on in (("added mass", added_mass), ("linear drag", drag)) if on)
+    return dataclasses.replace(
+        base,
+        name=f"ROBUST-like, isotropic translational {what}",
+        added_mass=added,
+        linear_damping=linear,
+        quadratic_damping=quadratic,
+    )
+
+
 def isotropic_hull() -> robots.VehicleParameters:
     """The ROBUST-like hull with isotropic translational added mass (no Munk moment) and isotropic,
     purely linear translational drag: in a constant current its hydrodynamic force is D R^T nu_c, a
     constant inertial vector D nu_c at every attitude, which the regressor (3.18) holds exactly.
     Mass, inertia, CG/CB and the rotational terms are the ROBUST-like hull's."""
-    base = robots.robust_auv()
-    added = np.array(base.added_mass, dtype=float)
-    added[:3, :3] = np.eye(3) * np.mean(np.diag(added)[:3])
-    linear = np.array(base.linear_damping, dtype=float)
-    linear[:3] = ISOTROPIC_DRAG
-    quadratic = np.array(base.quadratic_damping, dtype=float)
-    quadratic[:3] = 0.0
-    return dataclasses.replace(
-        base,
-        name="ROBUST-like, isotropic translational added mass and linear drag",
-        added_mass=added,
-        linear_damping=linear,
-        quadratic_damping=quadratic,
-    )
+    return _hull(added_mass=True, drag=True)
+
+
+def isotropic_added_mass_hull() -> robots.VehicleParameters:
+    """Only the added mass made isotropic (no Munk moment; the drag stays anisotropic and quadratic)."""
+    return _hull(added_mass=True, drag=False)
+
+
+def isotropic_drag_hull() -> robots.VehicleParameters:
+    """Only the drag made isotropic and linear (the Munk moment stays)."""
+    return _hull(added_mass=False, drag=True)
 
 
 def turn_mission(turns: int, law: str, settle: float = 20.0, learning: float = 60.0):
@@ -83,6 +102,8 @@ VARIANTS = {
     "ideal-sensors": ("(d) sensing", "true state every sample"),
     "isotropic-hull": ("(c) vehicle", "current force a constant inertial vector (isotropic_hull)"),
     "turn": ("(a) frame", "station keeping, 90 deg heading changes, ROBUST-like hull, K_I,x = K_I,y"),
+    "isotropic-added-mass": ("(c) vehicle", "only the added mass isotropic (no Munk moment)"),
+    "isotropic-drag": ("(c) vehicle", "only the drag isotropic and linear (Munk moment kept)"),
     "turn-isotropic-hull": ("(a)+(c)", "the same on isotropic_hull, constant current"),
     "turn-no-current": ("(a) control", "turn without current: nothing persistent changes with heading"),
     "isotropic-hull-no-current": ("(f) own drag", "isotropic_hull, no current: only the body-fixed drag"),
@@ -92,8 +113,17 @@ VARIANTS = {
 SLOW = (0.15, 400.0)
 
 
-def variant_specs(variant: str, seeds, legs: int, turns: int, max_duration: float, backend: str):
-    """The RunSpecs (both laws per seed) of ``variant`` (see :data:`VARIANTS`)."""
+def variant_specs(
+    variant: str,
+    seeds,
+    legs: int,
+    turns: int,
+    max_duration: float,
+    backend: str,
+    isotropic_gains: bool = False,
+):
+    """The RunSpecs (both laws per seed) of ``variant`` (see :data:`VARIANTS`); ``isotropic_gains``
+    gives both laws K_I,x = K_I,y (``fair_gains(isotropic=True)``; the turn variants always have it)."""
     if variant not in VARIANTS:
         raise TaskqpError(f"variant must be one of {', '.join(VARIANTS)}, got {variant!r}")
     steady = dataclasses.replace(CURRENT, sigma=0.0)
@@ -106,13 +136,15 @@ def variant_specs(variant: str, seeds, legs: int, turns: int, max_duration: floa
         "constant-current": {"current": steady},
         "ideal-sensors": {"sensors": NavigationSensors.ideal()},
         "isotropic-hull": {"hull": isotropic_hull},
+        "isotropic-added-mass": {"hull": isotropic_added_mass_hull},
+        "isotropic-drag": {"hull": isotropic_drag_hull},
         "turn-isotropic-hull": {"hull": isotropic_hull, "current": steady},
     }
     change = changes.get(variant, {})
     turning = variant.startswith("turn")
     if variant == "isotropic-hull-slow":
         max_duration = max_duration * 0.3 / SLOW[0]
-    gains = fair_gains(isotropic=turning)
+    gains = fair_gains(isotropic=turning or isotropic_gains)
     yaw = 0.0 if turning else float(np.arctan2(*(WAYPOINTS[1] - WAYPOINTS[0])[::-1]))
     specs = []
     for seed in seeds:
@@ -164,7 +196,13 @@ def run(ctx: RunContext) -> dict:
     seeds = list(range(int(o["seeds"])))
     jobs = {
         name: variant_specs(
-            name, seeds, int(o["legs"]), int(o["turns"]), float(o["max_duration"]), o["backend"]
+            name,
+            seeds,
+            int(o["legs"]),
+            int(o["turns"]),
+            float(o["max_duration"]),
+            o["backend"],
+            bool(o["isotropic_gains"]),
         )
         for name in names
     }
@@ -189,7 +227,13 @@ def run(ctx: RunContext) -> dict:
             "per_seed": c["per_seed"],
         }
     _figure(ctx, table)
-    return {"seeds": len(seeds), "legs": int(o["legs"]), "turns": int(o["turns"]), "variants": table}
+    return {
+        "isotropic_gains": bool(o["isotropic_gains"]),
+        "seeds": len(seeds),
+        "legs": int(o["legs"]),
+        "turns": int(o["turns"]),
+        "variants": table,
+    }
 
 
 EXPERIMENT = Experiment(
@@ -201,6 +245,7 @@ EXPERIMENT = Experiment(
         Option("seeds", int, 3, "seeds per law and variant"),
         Option("legs", int, 3, "waypoint legs (G2..G4) of the waypoint variants"),
         Option("turns", int, 4, "90 deg heading changes of the turn variants"),
+        Option("isotropic_gains", int, 0, "1: K_I,x = K_I,y = 145.5 in every variant (turns: always)"),
         Option("max_duration", float, 500.0, "stop a run after this many seconds [s]"),
         Option("workers", int, 0, "processes (0 = one per core, 1 = in-process)"),
         BACKEND_OPTION,
