@@ -9,10 +9,17 @@ k_a over a few seeds:
 - ``ideal-sensors``: the true state every sample (no noise, no hold);
 - ``isotropic-hull``: a hull whose current force is a constant inertial vector (:func:`isotropic_hull`),
   so that the adaptive regressor (3.18) represents it exactly and the PI's body integrator does not;
+  ``isotropic-added-mass`` and ``isotropic-drag`` change one of its two properties each (no Munk
+  moment; heading-independent drag); ``isotropic-hull-no-current`` and ``isotropic-hull-slow``
+  (0.15 m/s) change the share of the body-fixed own-motion drag in the persistent force;
 - ``turn``, ``turn-isotropic-hull``: the thesis' case 3 (§3.3.1) in the loop: station keeping at G1
   with the heading switched between North and East by A_a, so that the only persistent term is the
   current, and the laws differ only in the frame of their integral (at heading 0 they are the same
-  law; both get K_I,x = K_I,y so that the match holds at every heading).
+  law; both get K_I,x = K_I,y so that the match holds at every heading); ``turn-no-current`` is its
+  control.
+
+``--isotropic-gains 1`` gives every variant K_I,x = K_I,y. Results and conclusion: docs/robust.md,
+"Why the PI is ahead here".
 """
 
 from __future__ import annotations
