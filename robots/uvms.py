@@ -438,25 +438,29 @@ class UVMS:
         if state is not self._cached_state:
             self._update(state)
         J_world = self.data.J[:, self.arm_slice]  # world-frame joint screws from computeJointJacobians
-        V, W = J_world[:3].T, J_world[3:].T
+        V, W = J_world[:3], J_world[3:]  # (3, n): columns v_i, w_i
         p = self._oMf[frame_id].translation
-        n = V.shape[0]
-        Jp = V + _cross(W, p)
-        before = np.tril(np.ones((n, n)), -1).T[:, :, None]  # before[k, i] = k < i
-        dW = before * _cross(W[:, None, :], W[None, :, :])
-        dV = before * (_cross(W[:, None, :], V[None, :, :]) + _cross(V[:, None, :], W[None, :, :]))
-        dJp = dV + _cross(dW, p) + _cross(W[None, :, :], Jp[:, None, :])
-        return np.concatenate((dJp, dW), axis=2).transpose(0, 2, 1)
+        n = V.shape[1]
+        S_W, S_V = _skew_stack(W.T), _skew_stack(V.T)  # (n, 3, 3): [w_k]x, [v_k]x
+        Jp = V + (S_W @ p).T  # (3, n): dp/dq_i = v_i + w_i x p
+        # layout [k, :, i] = d(column i)/dq_k; the screws of joints after k move with joint k
+        before = np.triu(np.ones((n, n)), 1)[:, None, :]  # before[k, 0, i] = k < i
+        dW = before * (S_W @ W)  # w_k x w_i
+        dV = before * (S_W @ V + S_V @ W)  # w_k x v_i + v_k x w_i
+        dJp = dV - _skew(p) @ dW - _skew_stack(Jp.T) @ W  # + dw_i x p + w_i x dp/dq_k
+        return np.concatenate((dJp, dW), axis=1)
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b over the last axis, broadcast (np.cross's per-call overhead dominates these small arrays)."""
-    a1, a2, a3 = a[..., 0], a[..., 1], a[..., 2]
-    b1, b2, b3 = b[..., 0], b[..., 1], b[..., 2]
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a2 * b3 - a3 * b2
-    out[..., 1] = a3 * b1 - a1 * b3
-    out[..., 2] = a1 * b2 - a2 * b1
+def _skew(v: np.ndarray) -> np.ndarray:
+    """[v]x (3, 3) for one 3-vector."""
+    return _skew_stack(v[None, :])[0]
+
+
+def _skew_stack(vectors: np.ndarray) -> np.ndarray:
+    """[v_k]x (k, 3, 3) for the rows v_k of a (k, 3) array: one matmul then does k cross products."""
+    out = np.zeros((vectors.shape[0], 3, 3))
+    out[:, 0, 1], out[:, 0, 2], out[:, 1, 2] = -vectors[:, 2], vectors[:, 1], -vectors[:, 0]
+    out[:, 1, 0], out[:, 2, 0], out[:, 2, 1] = vectors[:, 2], -vectors[:, 1], vectors[:, 0]
     return out
 
 

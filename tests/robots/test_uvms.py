@@ -106,6 +106,22 @@ def test_state_is_immutable(uvms):
         state.q[0] = 1.0
 
 
+def test_arm_jacobian_derivative_matches_finite_differences(jaco2, uvms):
+    """H[k] = dJ_arm/dq_k (the kinematic Hessian behind the manipulability gradient) matches central differences."""
+    h = 1e-6
+    for robot in (jaco2, uvms):
+        for state in seeded_states(robot, N_RANDOM_CONFIGURATIONS, seed=17):
+            H = robot.arm_jacobian_derivative(state)
+            for k in range(robot.n_joints):
+                e = np.zeros(robot.nv)
+                e[robot.nv - robot.n_joints + k] = 1.0
+                numeric = (
+                    robot.arm_jacobian(robot.integrate(state, e, h))
+                    - robot.arm_jacobian(robot.integrate(state, e, -h))
+                ) / (2 * h)
+                np.testing.assert_allclose(H[k], numeric, atol=FD_TOL)
+
+
 def test_manipulability_gradient_matches_finite_differences(jaco2, uvms):
     """dw/dq (Eq. 4.34) matches central differences; the vehicle pose does not change w."""
     h = 1e-6
