@@ -50,7 +50,9 @@ def _conflict(robot):
 
 
 def _hqp(levels):
-    return HQP(Hierarchy(levels), "proxqp", dt=DT, velocity_limits=np.inf)
+    """The cascade alone: the one-step safety check (on by default) would shrink these deliberately
+    conflicting steps, and it is tested on its own in tests/taskqp/solvers/test_safety.py."""
+    return HQP(Hierarchy(levels), "proxqp", dt=DT, velocity_limits=np.inf, safety_check=False)
 
 
 def test_infeasible_first_level_gets_its_least_squares_compromise(jaco2):
