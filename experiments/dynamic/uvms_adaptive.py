@@ -59,9 +59,10 @@ THESIS_RATIO = 0.8  # "20% lower than the peak error obtained by the other contr
 class Scene:
     """Vehicle, arm, coupled model, plant, chain and the true reduced parameters."""
 
-    def __init__(self, arm_density: float = ARM_DENSITY) -> None:
+    def __init__(self, arm_density: float = ARM_DENSITY, ee_angle: float = EE_ROTATION[1]) -> None:
         from robots.dynamics.links import default_link_hydrodynamics
 
+        self.ee_angle = ee_angle  # [rad] EE rotation about EE_ROTATION's axis over the move
         self.vehicle = robots.girona500()
         arm = robots.arms.trident_arm_7dof()
         self.robot = robots.UVMS(
@@ -82,20 +83,26 @@ class Scene:
         self.state0 = self.robot.state(q=Q0)
 
     def law(
-        self, arm_knowledge: bool, arm_model: bool = False, link_rate: float = 1.0
+        self,
+        arm_knowledge: bool,
+        arm_model: bool = False,
+        link_rate: float = 1.0,
+        vehicle_rate: float = 1.0,
     ) -> RecursiveAdaptiveLaw:
-        """Gains of taskqp.control.tuning.adaptive_law (bandwidth 1 rad/s), the links' adaptation rates
-        ``link_rate`` times the vehicle's GB and F rates; parameters start at zero, except, with
-        ``arm_model``, the links' at the arm's model values (theta_i of Eq. 3.22)."""
+        """Gains of taskqp.control.tuning.adaptive_law (bandwidth 1 rad/s) with the vehicle's 9 adaptation
+        rates times ``vehicle_rate``, the links' rates ``link_rate`` times the vehicle's GB and F rates;
+        parameters start at zero, except, with ``arm_model``, the links' at the arm's model values
+        (theta_i of Eq. 3.22)."""
         base = adaptive_law(self.vehicle, bandwidth=1.0)
+        K_theta = base.K_theta / vehicle_rate
         theta0 = np.zeros(9 + (6 * self.chain.n_joints if arm_knowledge else 0))
         if arm_knowledge and arm_model:
             theta0[9:] = self.theta_true[9:]
         return RecursiveAdaptiveLaw(
             self.chain,
             K_s=base.K_s,
-            K_theta=base.K_theta,
-            K_theta_links=base.K_theta[:6] / link_rate,
+            K_theta=K_theta,
+            K_theta_links=K_theta[:6] / link_rate,
             arm_knowledge=arm_knowledge,
             theta0=theta0,
         )
@@ -118,7 +125,7 @@ class Scene:
     def ee_trajectory(self, duration: float) -> PoseTrajectory:
         p0, R0 = self.robot.frame_pose(self.state0)
         Q0_ee = rotation_to_quaternion_unchecked(R0)
-        axis, angle = EE_ROTATION
+        axis, angle = EE_ROTATION[0], self.ee_angle
 
         def orientation(t: float):
             s, rate = trapezoidal(t, duration)
@@ -127,14 +134,15 @@ class Scene:
 
         return PoseTrajectory(Segment(p0, p0 + EE_TRANSLATION, duration), orientation)
 
-    def hierarchy(self, duration: float) -> taskqp.Hierarchy:
-        return taskqp.Hierarchy(
-            [
-                [EndEffectorPose(self.robot, self.ee_trajectory(duration), gain=1.0)],
-                [VehicleAttitude(self.robot, gain=1.0)],
-                [ManipulabilityGradient(self.robot, gain=0.5)],
-            ]
-        )
+    def hierarchy(self, duration: float, manipulability_gain: float = 0.5) -> taskqp.Hierarchy:
+        """EE pose, then null roll-pitch, then the manipulability gradient (left out at gain 0)."""
+        levels = [
+            [EndEffectorPose(self.robot, self.ee_trajectory(duration), gain=1.0)],
+            [VehicleAttitude(self.robot, gain=1.0)],
+        ]
+        if manipulability_gain > 0:
+            levels.append([ManipulabilityGradient(self.robot, gain=manipulability_gain)])
+        return taskqp.Hierarchy(levels)
 
     def station_keeping(self) -> taskqp.Hierarchy:
         p, R = self.robot.frame_pose(self.state0, "vehicle")
@@ -156,8 +164,9 @@ def ee_errors(log: StackLog, trajectory) -> tuple[np.ndarray, np.ndarray]:
 def run(ctx: RunContext) -> dict:
     scale, backend = ctx.options["time_scale"], ctx.options["backend"]
     density = ctx.options["arm_density"]
-    scene = Scene(density)
-    move = MOVE_S * scale
+    scene = Scene(density, ctx.options["ee_angle"])
+    move, learning_s = ctx.options["move_s"] * scale, ctx.options["learning_s"] * scale
+    rates = {"link_rate": ctx.options["link_rate"], "vehicle_rate": ctx.options["vehicle_rate"]}
     runs: dict[str, StackLog] = {}
     errors: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     summary_runs: dict[str, dict] = {}
@@ -170,15 +179,15 @@ def run(ctx: RunContext) -> dict:
     done = 0
     trajectory = scene.ee_trajectory(move)
     for label, (knowledge, arm_model) in labels.items():
-        law = scene.law(knowledge, arm_model, ctx.options["link_rate"])
-        learning = scene.stack(scene.station_keeping(), law, backend).run(scene.state0, LEARNING_S * scale)
+        law = scene.law(knowledge, arm_model, **rates)
+        theta, joint_state = law.initial_state(), None
+        if learning_s > 0:
+            learning = scene.stack(scene.station_keeping(), law, backend).run(scene.state0, learning_s)
+            theta, joint_state = np.asarray(learning.final_law_state), learning.final_joint_state
         done += 1
         ctx.progress(done, total, "uvms-adaptive")
-        theta = np.asarray(learning.final_law_state)
-        stack = scene.stack(scene.hierarchy(move), law, backend)
-        log = stack.run(
-            scene.state0, move + HOLD_S * scale, law_state=theta, joint_state=learning.final_joint_state
-        )
+        stack = scene.stack(scene.hierarchy(move, ctx.options["manipulability_gain"]), law, backend)
+        log = stack.run(scene.state0, move + HOLD_S * scale, law_state=theta, joint_state=joint_state)
         runs[label] = log
         done += 1
         ctx.progress(done, total, "uvms-adaptive")
@@ -215,8 +224,11 @@ def run(ctx: RunContext) -> dict:
             f"{scene.vehicle!r} + {scene.robot.arm.name} ({arm_mass:.2f} kg, {share:.1f}% of the dry weight), "
             "8 thrusters, torque-limited joint motors, joint PID"
         ),
-        "durations_s": {"learning": LEARNING_S * scale, "move": move, "hold": HOLD_S * scale},
+        "durations_s": {"learning": learning_s, "move": move, "hold": HOLD_S * scale},
         "link_adaptation_rate_relative_to_vehicle": ctx.options["link_rate"],
+        "vehicle_adaptation_rate_relative_to_tuning": ctx.options["vehicle_rate"],
+        "manipulability_gain": ctx.options["manipulability_gain"],
+        "ee_angle_rad": ctx.options["ee_angle"],
         "table": {
             "peak vehicle orientation error, with arm knowledge": with_arm,
             "peak vehicle orientation error, without arm knowledge": without,
@@ -286,6 +298,15 @@ EXPERIMENT = Experiment(
         Option("time_scale", float, 1.0, "multiplies every phase duration (e.g. 0.05 for a smoke run)"),
         Option("backend", str, "compiled", "dynamic layer: compiled (C, cached) | vm | numpy"),
         Option("arm_density", float, ARM_DENSITY, "arm links' density [kg/m^3] (their weight in water)"),
-        Option("link_rate", float, 1.0, "links' adaptation rates relative to the vehicle's GB and F rates"),
+        Option(
+            "link_rate", float, 1.0, "links' adaptation rates relative to the vehicle's GB and F rates", 1e-12
+        ),
+        Option(
+            "vehicle_rate", float, 1.0, "the vehicle's 9 adaptation rates relative to adaptive_law's", 1e-12
+        ),
+        Option("learning_s", float, LEARNING_S, "station-keeping learning phase [s] (0: none)", 0.0),
+        Option("move_s", float, MOVE_S, "duration of the EE move [s] (trapezoidal profile)", 1.0),
+        Option("ee_angle", float, EE_ROTATION[1], "EE rotation about the vertical over the move [rad]"),
+        Option("manipulability_gain", float, 0.5, "gain of the manipulability task (0: task left out)", 0.0),
     ),
 )
