@@ -16,7 +16,9 @@ the TRIDENT project's vehicle (``robots.girona500``), carrying ``robots.arms.tri
 the dry weight; an 8-thruster layout of the Fig. 2.5 kind (the BlueROV2 Heavy geometry scaled x3,
 150 N per thruster: estimated); arm links twice as dense as water (estimated), with the drag of
 ``robots.dynamics.links``. Magnitudes therefore differ from Fig. 3.19-3.21; the comparison (ratio of
-the peaks) is what is reproduced.
+the peaks) is what is reproduced. The options vary one setting at a time (learning time, move
+duration, EE rotation, arm density, adaptation rates, manipulability gain); docs/uvms_dynamics.md
+("Why arm knowledge helps more here than in the thesis") tabulates them.
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ from taskqp.control.uvms_law import RecursiveAdaptiveLaw
 from taskqp.solvers.stpik.solver import THESIS_OPTIONS
 from taskqp.tools.registry import Experiment, Option, RunContext
 from taskqp.trajectories import PoseTrajectory, Segment, trapezoidal
-from tasks import EndEffectorPose, ManipulabilityGradient, VehicleAttitude, VehiclePose
+from tasks import EndEffectorPose, ManipulabilityGradient, Task, VehicleAttitude, VehiclePose
 
 DT = 0.01
 PLANT_SUBSTEPS = 1  # one 10 ms RK4 step: within 5e-9 of four 2.5 ms steps over 3 s (checked)
@@ -136,7 +138,7 @@ class Scene:
 
     def hierarchy(self, duration: float, manipulability_gain: float = 0.5) -> taskqp.Hierarchy:
         """EE pose, then null roll-pitch, then the manipulability gradient (left out at gain 0)."""
-        levels = [
+        levels: list[list[Task]] = [
             [EndEffectorPose(self.robot, self.ee_trajectory(duration), gain=1.0)],
             [VehicleAttitude(self.robot, gain=1.0)],
         ]
@@ -199,6 +201,8 @@ def run(ctx: RunContext) -> dict:
             "parameters": law.size,
             "vehicle_orientation_error_peak": float(v_ori.max()),
             "vehicle_orientation_error_rms": float(np.sqrt(np.mean(v_ori**2))),
+            "vehicle_roll_pitch_error_peak": float(np.linalg.norm(log.vehicle_error[:, 3:5], axis=1).max()),
+            "vehicle_yaw_error_peak": float(np.abs(log.vehicle_error[:, 5]).max()),
             "vehicle_position_error_peak_m": float(v_pos.max()),
             "ee_position_error_peak_m": float(p_err.max()),
             "ee_orientation_error_peak": float(o_err.max()),
