@@ -16,6 +16,7 @@ import itertools
 import json
 import logging
 import threading
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 
@@ -206,12 +207,29 @@ class ConsoleServer:
             await ws.close()
 
 
-def run_console(*, host: str = "127.0.0.1", port: int = 8765, mode: str = "kinematic") -> int:
-    """``taskqp console``: serve until Ctrl-C; returns the exit status."""
+def run_console(
+    *,
+    host: str = "127.0.0.1",
+    port: int = 8765,
+    mode: str = "kinematic",
+    announce: Callable[[str], None] | None = None,
+) -> int:
+    """``taskqp console``: serve until Ctrl-C.
+
+    Args:
+        host: the address to listen on.
+        port: the TCP port (0: any free one).
+        mode: the initial driving, "kinematic" or "dynamic".
+        announce: called with the page's URL once the server listens (the CLI prints it);
+            None logs it.
+
+    Returns:
+        The exit status (0).
+    """
     import time
 
     server = ConsoleServer(ConsoleSession(mode=mode), host=host, port=port).start()
-    print(f"taskqp console: open {server.url} (Ctrl-C to stop)", flush=True)
+    (announce or (lambda url: LOG.warning("taskqp console: open %s (Ctrl-C to stop)", url)))(server.url)
     try:
         while server.session.running:
             time.sleep(0.5)

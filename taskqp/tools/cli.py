@@ -202,7 +202,10 @@ def _cmd_bench(args) -> int:
 def _cmd_console(args) -> int:
     from taskqp.operator.server import run_console
 
-    return run_console(host=args.host, port=args.port, mode=args.mode)
+    def announce(url: str) -> None:
+        print(f"taskqp console: open {url} (Ctrl-C to stop)", flush=True)
+
+    return run_console(host=args.host, port=args.port, mode=args.mode, announce=announce)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,6 +1,6 @@
 """The robot as a MuJoCo model, built in code with ``mujoco.MjSpec`` from the arm's Pinocchio
 model (a DH table, a URDF or any model), for the outside check against mink and for rendering
-(DESIGN.md, "Real components").
+(docs/architecture.md: mink is the outside reference).
 
 Bodies: ``joint{i}`` is the body joint i moves, placed as Pinocchio's joint i (its frame is
 taskqp's ``joint{i}`` frame), with the same hinge or slide axis, so the chain is exactly the

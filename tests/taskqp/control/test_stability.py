@@ -48,8 +48,12 @@ def test_refused_gains_diverge_and_gains_just_below_do_not(make):
 
 
 def test_usual_gains_pass():
-    """The shipped tunings are not refused at 100 Hz."""
+    """The shipped tunings are not refused at 100 Hz, and their loops do hold a pose from a small twist."""
     from taskqp.control.tuning import adaptive_law
 
     for vehicle in (robots.bluerov2_heavy(), robots.girona500(), robots.rexrov()):
-        ClosedLoop(vehicle, adaptive_law(vehicle), dt=0.01)
+        loop = ClosedLoop(vehicle, adaptive_law(vehicle), dt=0.01)
+        x0 = loop.initial_state(nu=np.full(6, START_SPEED / np.sqrt(6.0)))
+        log = loop.simulate(x0, pose_references([PoseSegment(2.0)], 0.01), np.zeros(3), backend="numpy")
+        speed = np.linalg.norm(log.twist[-1])
+        assert np.isfinite(speed) and speed < START_SPEED, vehicle.name

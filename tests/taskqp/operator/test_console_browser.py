@@ -106,6 +106,7 @@ def test_a_keyboard_command_moves_the_vehicle(page, server):
     time.sleep(1.0)
     page.keyboard.up("w")
     page.wait_for_function(f"window.consoleState.telemetry.position[0] > {x0 + 0.2}", timeout=WAIT_MS)
+    assert page.evaluate("window.consoleState.telemetry.position[0]") > x0 + 0.2
     _until(
         lambda: server.session.framework.command_tasks["body"].command()[0] == 0, what="the command released"
     )
