@@ -8,22 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from robots.rotations import skew
+from robots.rotations import cross3, skew
 
-#: e_z of the inertial NED frame (gravity points along +z).
-E_Z = np.array([0.0, 0.0, 1.0])
-
-
-def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b for 3-vectors (np.cross costs ~15 us a call; this ~1 us).
-
-    Args:
-        a, b: 3-vectors.
-
-    Returns:
-        a x b (3,).
-    """
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+#: a x b for 3-vectors, the fast form (:func:`robots.rotations.cross3`), under the name the models use.
+cross = cross3
 
 
 def coriolis_matrix(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
