@@ -117,6 +117,8 @@ class ObstacleDistance(_DistanceRow):
         self.frame = self.watched.frame
         self.point = self.watched.offset
         self._source: Callable[[], Shape | None]
+        #: the scene the obstacle is looked up in at every evaluation (None: a fixed shape)
+        self.scene = scene
         if scene is not None:
             if not isinstance(obstacle, str):
                 raise TaskqpError(f"with a scene, obstacle must be an obstacle's name, got {obstacle!r}")

@@ -39,7 +39,10 @@ from taskqp.solvers.damping.base import DampingStrategy, default_damping
 from taskqp.solvers.evaluation import ActiveRow, Evaluator
 from taskqp.solvers.report import STPIKReport
 from taskqp.solvers.safety import OneStepSafety
+from taskqp.solvers.stpik import kernels
+from taskqp.solvers.stpik.compiled_evaluation import CompiledEvaluation
 from taskqp.solvers.stpik.levels import Block, LevelRecursion
+from taskqp.solvers.stpik.packed import unpack
 from taskqp.solvers.stpik.saturation import SATURATIONS, over_limits, saturate_in_null_space, uniform_scale
 from taskqp.solvers.stpik.tree import (
     ADMISSIBILITY,
@@ -127,6 +130,12 @@ class STPIK:
         self._inverse_limits = 1.0 / self.velocity_limits
         self._recursion = LevelRecursion(strategies, nv, self.max_norm, self._limits_y)
         self._evaluator = Evaluator(hierarchy, set_based="activated")
+        # the compiled evaluation (tasks.compiled) where it covers the hierarchy, else None
+        self._compiled = (
+            CompiledEvaluation(hierarchy, self._w_inv_sqrt if self._weighted else None)
+            if kernels.enabled()
+            else None
+        )
         self._label = f"{self.name}-{self.search}"
 
     def _weigh(self, evaluation) -> tuple[Sequence[Block], Sequence[ActiveRow]]:
@@ -137,6 +146,18 @@ class STPIK:
         w = self._w_inv_sqrt
         equality = [None if block is None else (block[0] * w, block[1]) for block in evaluation.equality]
         return equality, [ActiveRow(a.level, a.name, a.row * w, a.rate, a.side) for a in active]
+
+    def _evaluate(self, state, t: float) -> tuple[Sequence[Block], Sequence[ActiveRow], tuple, dict]:
+        """Every task once (Eq. 2.43, 4.1), weighted: (equality blocks, active rows, active
+        (name, side), task errors); compiled where :class:`CompiledEvaluation` covers the
+        hierarchy and the state, else (and to name a non-finite task) the Python evaluator."""
+        compiled = self._compiled.evaluate_packed(state, t) if self._compiled is not None else None
+        if compiled is not None:
+            equality, active = unpack(compiled.packed, compiled.names)
+            return equality, active, compiled.active, compiled.task_errors
+        evaluation = self._evaluator.evaluate(state, t)
+        equality, active = self._weigh(evaluation)
+        return equality, active, evaluation.active, evaluation.task_errors
 
     def solve(self, state, t: float = 0.0, dt: float | None = None) -> STPIKReport:
         """One STPIK step.
@@ -155,8 +176,7 @@ class STPIK:
                 is not finite.
         """
         start = time.perf_counter()
-        evaluation = self._evaluator.evaluate(state, t)
-        equality, active = self._weigh(evaluation)
+        equality, active, active_names, task_errors = self._evaluate(state, t)
         if active:
             tree = ActivationTree(self._recursion, equality, active, self.admissibility)
             flags, node, evaluated, admissible = self._search(tree)
@@ -188,11 +208,11 @@ class STPIK:
         return STPIKReport(
             zeta=zeta,
             solver=self._label,
-            active=evaluation.active,
+            active=active_names,
             branch=tuple(a.name for a, on in zip(active, flags) if on),
             branches_evaluated=evaluated,
             admissible=admissible,
-            task_errors=evaluation.task_errors,
+            task_errors=task_errors,
             damping=node.damping,
             scale=scale,
             time_s=time.perf_counter() - start,

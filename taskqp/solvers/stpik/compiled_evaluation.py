@@ -1,0 +1,248 @@
+"""STPIK's task evaluation compiled: a hierarchy's tasks as a table, one numba call per step.
+
+:class:`CompiledEvaluation` gives what :class:`taskqp.solvers.evaluation.Evaluator` gives STPIK
+with ``set_based="activated"`` (the equality rows and CLIK rates of Eq. 2.43, the set-based
+tasks past an activation threshold with the rates of Eq. 4.1, every task's error), already in
+the weighted coordinates of Eq. (2.41) and in the flat format of
+:class:`~taskqp.solvers.stpik.packed.PackedStep`. The tasks it covers are those of
+:mod:`tasks.compiled`; a hierarchy with any other task (or a robot joint the compiled
+kinematics do not cover) is not compiled, and :meth:`CompiledEvaluation.evaluate_packed`
+returns None so that the caller runs the Python evaluator, which stays the reference. None is
+also returned when a value, row or rate is not finite (the Python evaluator then raises the
+error naming the task) and at the Euler angles' singularity (it raises there too).
+
+Per step in Python only: the check that no task's gain, thresholds or reference object was
+replaced (the table is rebuilt when one was, and when the hierarchy's version changes), the
+time-varying references r(t) (evaluated by ``task.reference(t)``; constant ones are cached),
+the shapes of obstacle distances read from a scene or a moving :class:`tasks.Obstacle`, and
+the report's dict of task errors.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from operator import attrgetter
+
+import numpy as np
+
+from robots.chain import KinematicChain
+from robots.errors import TaskqpError
+from robots.state import State
+from taskqp.hierarchy.levels import Hierarchy
+from taskqp.solvers.stpik.packed import PackedStep
+from tasks import ObstacleDistance, SetBasedTask
+from tasks.compiled import (
+    COLUMNS_FLOAT,
+    COLUMNS_INT,
+    COLUMNS_REFERENCE,
+    OK,
+    REFERENCE_RATE,
+    SHAPES,
+    encode_shape,
+    evaluate_activated,
+    task_row,
+)
+from tasks.geometry import Obstacle
+from tasks.references import Constant
+
+_EQUALITY_WATCH = attrgetter("reference", "gain")
+_SET_WATCH = attrgetter("thresholds", "gain")
+_SIDES = {1: "upper", -1: "lower"}
+
+
+@dataclass(slots=True)
+class CompiledStep:
+    """One compiled evaluation: the packed rows (weighted, valid until the next evaluation of
+    the same :class:`CompiledEvaluation`), every task's error (as ``Evaluation.task_errors``),
+    the active tasks as (name, side) and their names in the packed order."""
+
+    packed: PackedStep
+    task_errors: dict[str, float]
+    active: tuple[tuple[str, str], ...]
+    names: tuple[str, ...]
+
+
+class _Table:
+    """The enabled tasks of one hierarchy version as arrays, and the buffers of their outputs."""
+
+    def __init__(self, levels: list[list], nv: int) -> None:
+        tasks = [(index, task) for index, level in enumerate(levels) for task in level]
+        self.tasks = [task for _, task in tasks]
+        self.names = [task.name for task in self.tasks]
+        self.supported = True
+        self.ints = np.zeros((len(tasks), COLUMNS_INT), dtype=np.int64)
+        self.floats = np.zeros((len(tasks), COLUMNS_FLOAT))
+        self.references = np.zeros((len(tasks), COLUMNS_REFERENCE))
+        sizes = [0] * len(levels)
+        row = 0
+        for i, (index, task) in enumerate(tasks):
+            set_based = isinstance(task, SetBasedTask)
+            encoded = task_row(task, index, row)
+            if encoded is None:
+                self.supported = False
+                return
+            self.ints[i], self.floats[i] = encoded
+            if not set_based:
+                sizes[index] += task.dim
+                row += task.dim
+        self.equality = [(i, task) for i, task in enumerate(self.tasks) if not isinstance(task, SetBasedTask)]
+        self.set_based = [task for task in self.tasks if isinstance(task, SetBasedTask)]
+        self.equality_watch = [_EQUALITY_WATCH(task) for _, task in self.equality]
+        self.set_watch = [_SET_WATCH(task) for task in self.set_based]
+        #: equality tasks whose reference is evaluated at every step (not a Constant)
+        self.moving: list[tuple[int, object, int]] = []
+        for i, task in self.equality:
+            reference = task.reference
+            if type(reference) is Constant:
+                self._write_reference(i, reference(0.0), task.dim)
+            else:
+                self.moving.append((i, reference, task.dim))
+        #: obstacle distances whose shape is read at every step (scene look-ups, moving obstacles)
+        self.shapes = [
+            (i, task)
+            for i, task in enumerate(self.tasks)
+            if type(task) is ObstacleDistance and (task.scene is not None or type(task.obstacle) is Obstacle)
+        ]
+        self.eq_start = np.zeros(len(levels) + 1, dtype=np.int64)
+        self.eq_start[1:] = np.cumsum(sizes)
+        n_set = len(self.set_based)
+        self.A = np.zeros((row, nv))
+        self.r = np.zeros(row)
+        self.rows = np.zeros((n_set, nv))
+        self.rates = np.zeros(n_set)
+        self.levels = np.zeros(n_set, dtype=np.int64)
+        self.sides = np.zeros(n_set, dtype=np.int64)
+        self.errors = np.zeros(len(tasks))
+        self.active = np.zeros(len(tasks), dtype=np.int64)
+
+    def _write_reference(self, i: int, reference: tuple[np.ndarray, np.ndarray], dim: int) -> None:
+        desired, rate = reference
+        self.references[i, : len(desired)] = desired
+        self.references[i, REFERENCE_RATE : REFERENCE_RATE + dim] = rate
+
+    def current(self) -> bool:
+        """Whether no task's reference, gain or thresholds object was replaced since the build."""
+        try:  # identical objects compare without __eq__; a replaced gain array may raise
+            return bool(
+                list(map(_EQUALITY_WATCH, (task for _, task in self.equality))) == self.equality_watch
+                and list(map(_SET_WATCH, self.set_based)) == self.set_watch
+            )
+        except ValueError:
+            return False
+
+    def refresh(self, t: float) -> bool:
+        """Evaluate the moving references at t and re-read the per-step shapes.
+
+        Returns:
+            False when a reference or shape cannot be written (the Python path then decides).
+        """
+        try:
+            for i, reference, dim in self.moving:
+                self._write_reference(i, reference(t), dim)  # type: ignore[operator]
+        except (ValueError, TypeError):
+            return False
+        for i, task in self.shapes:
+            shape = task.obstacle
+            if shape is not None and not isinstance(shape, (*SHAPES, Obstacle)):
+                return False
+            if not encode_shape(self.ints[i], self.floats[i], shape):
+                return False
+        return True
+
+
+class CompiledEvaluation:
+    """``CompiledEvaluation(hierarchy, weights_inv_sqrt).evaluate_packed(state, t)`` -> a
+    :class:`CompiledStep`, or None where the Python evaluator must run (see the module docstring).
+
+    Args (constructor):
+        hierarchy: the hierarchy (its enabled tasks are re-read when its version changes).
+        weights_inv_sqrt: W^(-1/2) (nv,) of Eq. (2.41), multiplying every Jacobian column
+            (None: unweighted).
+    """
+
+    def __init__(self, hierarchy: Hierarchy, weights_inv_sqrt: np.ndarray | None = None) -> None:
+        robot = hierarchy.robot
+        self.hierarchy = hierarchy
+        self.nv = robot.nv
+        self._nq = robot.model.nq
+        try:
+            self.chain: KinematicChain | None = KinematicChain.of(robot)
+        except TaskqpError:
+            self.chain = None
+        w = np.ones(self.nv) if weights_inv_sqrt is None else np.asarray(weights_inv_sqrt, dtype=float)
+        self.weights = np.ascontiguousarray(w)
+        self._version = -1
+        self._table: _Table | None = None
+
+    def table(self) -> _Table | None:
+        """The current task table, rebuilt after a hierarchy change or a replaced gain,
+        threshold or reference; None when the hierarchy is not covered."""
+        table = self._table
+        if self._version != self.hierarchy.version or table is None or not table.current():
+            table = _Table(self.hierarchy.enabled_levels(), self.nv) if self.chain is not None else None
+            self._table = table = table if table is not None and table.supported else None
+            self._version = self.hierarchy.version
+        return table
+
+    @property
+    def covers(self) -> bool:
+        """Whether the hierarchy as it stands is evaluated compiled."""
+        return self.table() is not None
+
+    def evaluate_packed(self, state, t: float = 0.0) -> CompiledStep | None:
+        """Every enabled task at a state, compiled.
+
+        Args:
+            state: the robot state.
+            t: time [s] on the references' clock.
+
+        Returns:
+            The :class:`CompiledStep`, or None: run the Python evaluator instead (not covered,
+            a non-finite value, the Euler singularity).
+        """
+        table = self.table()
+        if table is None or not table.refresh(t):
+            return None
+        if type(state) is not State or state.configuration.shape[0] != self._nq:
+            return None  # not this robot's state: the Python path raises its TaskqpError
+        n_active, status = evaluate_activated(
+            state.configuration,
+            self.chain.joints,  # type: ignore[union-attr]
+            self.chain.geometry,  # type: ignore[union-attr]
+            table.ints,
+            table.floats,
+            table.references,
+            self.weights,
+            table.A,
+            table.r,
+            table.rows,
+            table.rates,
+            table.levels,
+            table.sides,
+            table.errors,
+            table.active,
+        )
+        if status != OK:
+            return None
+        packed = PackedStep(
+            table.A,
+            table.r,
+            table.eq_start,
+            table.rows[:n_active],
+            table.rates[:n_active],
+            table.levels[:n_active],
+            table.sides[:n_active],
+        )
+        names = table.names
+        indices = table.active[:n_active].tolist()
+        sides = table.sides[:n_active].tolist()
+        active_names = tuple(names[i] for i in indices)
+        return CompiledStep(
+            packed,
+            dict(zip(names, table.errors.tolist())),
+            tuple(zip(active_names, [_SIDES[s] for s in sides])),
+            active_names,
+        )
+
+
+__all__ = ["CompiledEvaluation", "CompiledStep"]
