@@ -388,11 +388,10 @@ def _evaluate_activated(
     for i in range(ints.shape[0]):
         kind, row, dim = ints[i, 0], ints[i, 2], ints[i, 3]
         f = floats[i]
-        if kind == 4 or kind == 11:
-            if not euler:
-                if not _vehicle_euler(configuration, rpy, T):
-                    return n_active, 2
-                euler = True
+        if (kind == 4 or kind == 11) and not euler:
+            if not _vehicle_euler(configuration, rpy, T):
+                return n_active, 2
+            euler = True
         if kind < 10:
             ref = references[i]
             if kind == 5:  # vehicle depth

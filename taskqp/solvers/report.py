@@ -55,6 +55,21 @@ class STPIKReport(SolverReport):
     held_at_limit: tuple[int, ...] = ()
     at_limit: tuple[int, ...] = ()
 
+    @classmethod
+    def trusted(cls, fields: dict) -> STPIKReport:
+        """A report from every one of its fields, without the frozen dataclass' per-field
+        ``object.__setattr__`` (the solver's hot path; ~4x cheaper than the constructor).
+
+        Args:
+            fields: a value for each field of the class (all of them, nothing else).
+
+        Returns:
+            The report, equal to ``STPIKReport(**fields)``.
+        """
+        report = object.__new__(cls)
+        report.__dict__.update(fields)
+        return report
+
 
 @dataclass(frozen=True)
 class HQPReport(SolverReport):

@@ -29,7 +29,9 @@ from robots.chain import KinematicChain
 from robots.errors import TaskqpError
 from robots.state import State
 from taskqp.hierarchy.levels import Hierarchy
-from taskqp.solvers.stpik.packed import PackedStep
+from taskqp.solvers.evaluation import ActiveRow
+from taskqp.solvers.stpik.levels import Block
+from taskqp.solvers.stpik.packed import PackedStep, unpack
 from tasks import ObstacleDistance, SetBasedTask
 from tasks.compiled import (
     COLUMNS_FLOAT,
@@ -52,14 +54,18 @@ _SIDES = {1: "upper", -1: "lower"}
 
 @dataclass(slots=True)
 class CompiledStep:
-    """One compiled evaluation: the packed rows (weighted, valid until the next evaluation of
-    the same :class:`CompiledEvaluation`), every task's error (as ``Evaluation.task_errors``),
-    the active tasks as (name, side) and their names in the packed order."""
+    """One compiled evaluation: the packed rows (weighted; the arrays are the evaluation's
+    buffers, valid until its next call), every task's error (as ``Evaluation.task_errors``),
+    the active tasks as (name, side) and their names in the packed order, and the packed step
+    unpacked (:func:`~taskqp.solvers.stpik.packed.unpack`) for the Python search: the equality
+    blocks per level and the active rows."""
 
     packed: PackedStep
     task_errors: dict[str, float]
     active: tuple[tuple[str, str], ...]
     names: tuple[str, ...]
+    equality: tuple[Block, ...]
+    active_rows: tuple[ActiveRow, ...]
 
 
 class _Table:
@@ -86,8 +92,9 @@ class _Table:
                 sizes[index] += task.dim
                 row += task.dim
         self.equality = [(i, task) for i, task in enumerate(self.tasks) if not isinstance(task, SetBasedTask)]
+        self.equality_tasks = [task for _, task in self.equality]
         self.set_based = [task for task in self.tasks if isinstance(task, SetBasedTask)]
-        self.equality_watch = [_EQUALITY_WATCH(task) for _, task in self.equality]
+        self.equality_watch = [_EQUALITY_WATCH(task) for task in self.equality_tasks]
         self.set_watch = [_SET_WATCH(task) for task in self.set_based]
         #: equality tasks whose reference is evaluated at every step (not a Constant)
         self.moving: list[tuple[int, object, int]] = []
@@ -114,6 +121,12 @@ class _Table:
         self.sides = np.zeros(n_set, dtype=np.int64)
         self.errors = np.zeros(len(tasks))
         self.active = np.zeros(len(tasks), dtype=np.int64)
+        #: the step with no set-based task active (its arrays are the buffers above)
+        self.idle = PackedStep(
+            self.A, self.r, self.eq_start, self.rows[:0], self.rates[:0], self.levels[:0], self.sides[:0]
+        )
+        #: the equality blocks per level: views of A and r, the same at every step
+        self.blocks = tuple(unpack(self.idle)[0])
 
     def _write_reference(self, i: int, reference: tuple[np.ndarray, np.ndarray], dim: int) -> None:
         desired, rate = reference
@@ -124,7 +137,7 @@ class _Table:
         """Whether no task's reference, gain or thresholds object was replaced since the build."""
         try:  # identical objects compare without __eq__; a replaced gain array may raise
             return bool(
-                list(map(_EQUALITY_WATCH, (task for _, task in self.equality))) == self.equality_watch
+                list(map(_EQUALITY_WATCH, self.equality_tasks)) == self.equality_watch
                 and list(map(_SET_WATCH, self.set_based)) == self.set_watch
             )
         except ValueError:
@@ -224,6 +237,10 @@ class CompiledEvaluation:
         )
         if status != OK:
             return None
+        names = table.names
+        errors = dict(zip(names, table.errors.tolist()))
+        if n_active == 0:
+            return CompiledStep(table.idle, errors, (), (), table.blocks, ())
         packed = PackedStep(
             table.A,
             table.r,
@@ -233,15 +250,15 @@ class CompiledEvaluation:
             table.levels[:n_active],
             table.sides[:n_active],
         )
-        names = table.names
-        indices = table.active[:n_active].tolist()
-        sides = table.sides[:n_active].tolist()
-        active_names = tuple(names[i] for i in indices)
+        active_names = tuple([names[i] for i in table.active[:n_active].tolist()])
+        sides = [_SIDES[s] for s in packed.sides.tolist()]
         return CompiledStep(
             packed,
-            dict(zip(names, table.errors.tolist())),
-            tuple(zip(active_names, [_SIDES[s] for s in sides])),
+            errors,
+            tuple(zip(active_names, sides)),
             active_names,
+            table.blocks,
+            tuple(unpack(packed, active_names)[1]),
         )
 
 

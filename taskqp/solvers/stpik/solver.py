@@ -42,7 +42,6 @@ from taskqp.solvers.safety import OneStepSafety
 from taskqp.solvers.stpik import kernels
 from taskqp.solvers.stpik.compiled_evaluation import CompiledEvaluation
 from taskqp.solvers.stpik.levels import Block, LevelRecursion
-from taskqp.solvers.stpik.packed import unpack
 from taskqp.solvers.stpik.saturation import SATURATIONS, over_limits, saturate_in_null_space, uniform_scale
 from taskqp.solvers.stpik.tree import (
     ADMISSIBILITY,
@@ -153,8 +152,7 @@ class STPIK:
         hierarchy and the state, else (and to name a non-finite task) the Python evaluator."""
         compiled = self._compiled.evaluate_packed(state, t) if self._compiled is not None else None
         if compiled is not None:
-            equality, active = unpack(compiled.packed, compiled.names)
-            return equality, active, compiled.active, compiled.task_errors
+            return compiled.equality, compiled.active_rows, compiled.active, compiled.task_errors
         evaluation = self._evaluator.evaluate(state, t)
         equality, active = self._weigh(evaluation)
         return equality, active, evaluation.active, evaluation.task_errors
@@ -205,21 +203,23 @@ class STPIK:
         if self._safety is not None and step is not None:
             outcome = self._safety.check(state, zeta, step)
             zeta, factor, deepened = outcome.zeta, outcome.factor, outcome.deepened
-        return STPIKReport(
-            zeta=zeta,
-            solver=self._label,
-            active=active_names,
-            branch=tuple(a.name for a, on in zip(active, flags) if on),
-            branches_evaluated=evaluated,
-            admissible=admissible,
-            task_errors=task_errors,
-            damping=node.damping,
-            scale=scale,
-            time_s=time.perf_counter() - start,
-            held_at_limit=held,
-            at_limit=at_limit,
-            safety_factor=factor,
-            safety_deepened=deepened,
+        return STPIKReport.trusted(
+            {
+                "zeta": zeta,
+                "solver": self._label,
+                "active": active_names,
+                "branch": tuple(a.name for a, on in zip(active, flags) if on),
+                "branches_evaluated": evaluated,
+                "admissible": admissible,
+                "task_errors": task_errors,
+                "damping": node.damping,
+                "scale": scale,
+                "time_s": time.perf_counter() - start,
+                "safety_factor": factor,
+                "safety_deepened": deepened,
+                "held_at_limit": held,
+                "at_limit": at_limit,
+            }
         )
 
 
