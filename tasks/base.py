@@ -39,9 +39,25 @@ def _gain(gain, dim: int, name: str) -> np.ndarray:
 
 
 class Task(ABC):
-    """Value and Jacobian of a task function sigma(eta, q) (Eq. 2.36-2.37)."""
+    """Value and Jacobian of a task function sigma(eta, q) (Eq. 2.36-2.37).
+
+    ``revision`` counts the replacements of the task's ``gain``, ``reference`` (equality
+    tasks) and ``thresholds`` (set-based tasks): a compiled evaluation that copied them
+    (``taskqp.solvers.stpik.compiled_evaluation``) re-reads the task when it changes.
+    """
 
     dim: int
+    revision: int = 0
+
+    @property
+    def gain(self) -> np.ndarray:
+        """The task's gain K (dim,) [1/s] (read-only array; assign a new one to change it)."""
+        return self._gain
+
+    @gain.setter
+    def gain(self, value: np.ndarray) -> None:
+        self._gain = value
+        self.revision += 1
 
     def __init__(self, robot: UVMS, dim: int, name: str) -> None:
         if not isinstance(robot, UVMS):
@@ -88,9 +104,17 @@ class EqualityTask(Task):
         Args:
             target: a constant (vector) or a callable t -> (sigma_d, sigma_dot_d), in the task's units.
         """
-        self.reference: Reference = as_reference(
-            target, self._value_dim, self.dim, self.name, self._normalise_target
-        )
+        self.reference = as_reference(target, self._value_dim, self.dim, self.name, self._normalise_target)
+
+    @property
+    def reference(self) -> Reference:
+        """sigma_d(t), sigma_dot_d(t): a callable t -> (value, rate) (:mod:`tasks.references`)."""
+        return self._reference
+
+    @reference.setter
+    def reference(self, value: Reference) -> None:
+        self._reference = value
+        self.revision += 1
 
     def _normalise_target(self, target) -> np.ndarray:
         return as_vector(target, self._value_dim, f"{self.name} target")
@@ -353,6 +377,16 @@ class SetBasedTask(Task):
             )
         self.thresholds = thresholds
         self.gain = _gain(gain, 1, name)
+
+    @property
+    def thresholds(self) -> Thresholds:
+        """The Fig. 4.1 thresholds (assign new :class:`Thresholds` to change them)."""
+        return self._thresholds
+
+    @thresholds.setter
+    def thresholds(self, value: Thresholds) -> None:
+        self._thresholds = value
+        self.revision += 1
 
     def crossed(self, state) -> Side | None:
         """The side whose activation threshold the current value has reached (Eq. 4.1).

@@ -32,7 +32,7 @@ import numpy as np
 
 from robots.chain import joint_poses, point_jacobian
 from robots.jit import njit
-from tasks.base import Task, Thresholds
+from tasks.base import SetBasedTask, Task, Thresholds
 from tasks.distance import ObstacleDistance, SelfHit, VirtualWall
 from tasks.end_effector import (
     EndEffectorOrientation,
@@ -112,6 +112,18 @@ def _thresholds(floats: np.ndarray, th: Thresholds) -> None:
         floats[column] = math.nan if value is None else value
 
 
+def write_parameters(task: Task, floats: np.ndarray) -> None:
+    """Write a task's gain and (set-based) thresholds into its row of ``floats``.
+
+    Args:
+        task: a covered task.
+        floats: its row (COLUMNS_FLOAT,).
+    """
+    floats[GAIN : GAIN + task.dim] = task.gain
+    if isinstance(task, SetBasedTask):
+        _thresholds(floats, task.thresholds)
+
+
 def encode_shape(ints: np.ndarray, floats: np.ndarray, shape) -> bool:
     """Write a point task's obstacle into its row.
 
@@ -168,7 +180,7 @@ def task_row(task: Task, level: int, row: int) -> tuple[np.ndarray, np.ndarray] 
     ints = np.zeros(COLUMNS_INT, dtype=np.int64)
     floats = np.zeros(COLUMNS_FLOAT)
     ints[LEVEL], ints[ROW], ints[DIM] = level, row, task.dim
-    floats[GAIN : GAIN + task.dim] = task.gain
+    write_parameters(task, floats)
     if kind_of in _FRAME_KINDS:
         if task.relative_to is not None:  # type: ignore[attr-defined]
             return None
@@ -211,7 +223,6 @@ def task_row(task: Task, level: int, row: int) -> tuple[np.ndarray, np.ndarray] 
         ints[JOINT_B] = _point(robot, task.frame_b, task.point_b, floats, POINT_B)  # type: ignore[attr-defined]
     else:
         return None
-    _thresholds(floats, task.thresholds)  # type: ignore[attr-defined]
     return ints, floats
 
 
@@ -529,4 +540,5 @@ __all__ = [
     "encode_shape",
     "evaluate_activated",
     "task_row",
+    "write_parameters",
 ]

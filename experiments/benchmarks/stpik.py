@@ -8,7 +8,9 @@ their safety threshold and inside their activation zone), exhaustive tree vs fas
 Targets: (b) <= 15 us median, (c) fast <= 150 us at j = 10. Absolute times are measured with
 the solver alone; the ratios (speedup, STPIK over HQP, compiled over Python) from interleaved
 runs. Every STPIK row is timed with the compiled level kernel (taskqp.solvers.stpik.kernels,
-the default) and beside it with the Python reference path (``python_*`` columns: alone;
+the default) and the compiled task evaluation (taskqp.solvers.stpik.compiled_evaluation, the
+default where it covers the hierarchy: ``compiled_evaluation``), and beside it with the Python
+reference path (``python_*`` columns: alone;
 ``compiled_over_python`` from the interleaved run). (a) and (b)
 also time HQP on proxsuite in the same run and print STPIK's median as a ratio to it
 (``taskqp bench hqp`` compares every backend).
@@ -130,6 +132,7 @@ def run(repeat: int) -> list[dict]:
         )
         row["hqp_proxqp_median_us"] = summarize(paired["hqp"])["median_us"]
         row["stpik_over_hqp"] = summarize(paired["stpik"])["median_us"] / row["hqp_proxqp_median_us"]
+        row["compiled_evaluation"] = stpik._compiled is not None and stpik._compiled.covers
         row["target"] = f"<= {TARGET_B_US:g} us" if label.startswith("(b)") else ""
         rows.append(row)
     for j in range(0, 11):

@@ -11,11 +11,11 @@ returns None so that the caller runs the Python evaluator, which stays the refer
 also returned when a value, row or rate is not finite (the Python evaluator then raises the
 error naming the task) and at the Euler angles' singularity (it raises there too).
 
-Per step in Python only: the check that no task's gain, thresholds or reference object was
-replaced (the table is rebuilt when one was, and when the hierarchy's version changes), the
-time-varying references r(t) (evaluated by ``task.reference(t)``; constant ones are cached),
-the shapes of obstacle distances read from a scene or a moving :class:`tasks.Obstacle`, and
-the report's dict of task errors.
+Per step in Python only: the check that no task's gain, thresholds or reference was replaced
+(``Task.revision``; the new values are then re-read, and the table is rebuilt when the
+hierarchy's version changes), the time-varying references r(t) (evaluated by
+``task.reference(t)``; constant ones are cached), the shapes of obstacle distances read from a
+scene or a moving :class:`tasks.Obstacle`, and the report's dict of task errors.
 """
 
 from __future__ import annotations
@@ -43,12 +43,12 @@ from tasks.compiled import (
     encode_shape,
     evaluate_activated,
     task_row,
+    write_parameters,
 )
 from tasks.geometry import Obstacle
 from tasks.references import Constant
 
-_EQUALITY_WATCH = attrgetter("reference", "gain")
-_SET_WATCH = attrgetter("thresholds", "gain")
+_REVISION = attrgetter("revision")
 _SIDES = {1: "upper", -1: "lower"}
 
 
@@ -92,18 +92,13 @@ class _Table:
                 sizes[index] += task.dim
                 row += task.dim
         self.equality = [(i, task) for i, task in enumerate(self.tasks) if not isinstance(task, SetBasedTask)]
-        self.equality_tasks = [task for _, task in self.equality]
         self.set_based = [task for task in self.tasks if isinstance(task, SetBasedTask)]
-        self.equality_watch = [_EQUALITY_WATCH(task) for task in self.equality_tasks]
-        self.set_watch = [_SET_WATCH(task) for task in self.set_based]
         #: equality tasks whose reference is evaluated at every step (not a Constant)
-        self.moving: list[tuple[int, object, int]] = []
+        self.moving: dict[int, tuple[object, int]] = {}
         for i, task in self.equality:
-            reference = task.reference
-            if type(reference) is Constant:
-                self._write_reference(i, reference(0.0), task.dim)
-            else:
-                self.moving.append((i, reference, task.dim))
+            self._read_reference(i, task)
+        self.revisions = list(map(_REVISION, self.tasks))
+        self.revision = sum(self.revisions)
         #: obstacle distances whose shape is read at every step (scene look-ups, moving obstacles)
         self.shapes = [
             (i, task)
@@ -133,15 +128,26 @@ class _Table:
         self.references[i, : len(desired)] = desired
         self.references[i, REFERENCE_RATE : REFERENCE_RATE + dim] = rate
 
-    def current(self) -> bool:
-        """Whether no task's reference, gain or thresholds object was replaced since the build."""
-        try:  # identical objects compare without __eq__; a replaced gain array may raise
-            return bool(
-                list(map(_EQUALITY_WATCH, self.equality_tasks)) == self.equality_watch
-                and list(map(_SET_WATCH, self.set_based)) == self.set_watch
-            )
-        except ValueError:
-            return False
+    def _read_reference(self, i: int, task) -> None:
+        reference = task.reference
+        self.moving.pop(i, None)
+        if type(reference) is Constant:
+            self._write_reference(i, reference(0.0), task.dim)
+        else:
+            self.moving[i] = (reference, task.dim)
+
+    def sync(self) -> None:
+        """Re-read the gain, thresholds and reference of every task that replaced one since
+        the last call (``Task.revision`` only grows: its sum is checked first)."""
+        if sum(map(_REVISION, self.tasks)) == self.revision:
+            return
+        revisions = list(map(_REVISION, self.tasks))
+        for i, (task, old, new) in enumerate(zip(self.tasks, self.revisions, revisions)):
+            if old != new:
+                write_parameters(task, self.floats[i])
+                if not isinstance(task, SetBasedTask):
+                    self._read_reference(i, task)
+        self.revisions, self.revision = revisions, sum(revisions)
 
     def refresh(self, t: float) -> bool:
         """Evaluate the moving references at t and re-read the per-step shapes.
@@ -150,7 +156,7 @@ class _Table:
             False when a reference or shape cannot be written (the Python path then decides).
         """
         try:
-            for i, reference, dim in self.moving:
+            for i, (reference, dim) in self.moving.items():
                 self._write_reference(i, reference(t), dim)  # type: ignore[operator]
         except (ValueError, TypeError):
             return False
@@ -188,13 +194,15 @@ class CompiledEvaluation:
         self._table: _Table | None = None
 
     def table(self) -> _Table | None:
-        """The current task table, rebuilt after a hierarchy change or a replaced gain,
-        threshold or reference; None when the hierarchy is not covered."""
+        """The current task table (rebuilt after a hierarchy change, its parameters re-read
+        after a replaced gain, threshold or reference); None when the hierarchy is not covered."""
         table = self._table
-        if self._version != self.hierarchy.version or table is None or not table.current():
+        if self._version != self.hierarchy.version:
             table = _Table(self.hierarchy.enabled_levels(), self.nv) if self.chain is not None else None
             self._table = table = table if table is not None and table.supported else None
             self._version = self.hierarchy.version
+        elif table is not None:
+            table.sync()
         return table
 
     @property
