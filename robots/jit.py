@@ -42,7 +42,7 @@ def njit(function: F) -> F:
     """
     if numba is None:  # pragma: no cover
         return function
-    return numba.njit(cache=True, fastmath=False, nogil=True)(function)
+    return numba.njit(cache=True, fastmath=False, nogil=True)(function)  # type: ignore[return-value]
 
 
 __all__ = ["AVAILABLE", "COMPILED_BY_DEFAULT", "njit"]
