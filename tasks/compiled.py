@@ -342,6 +342,86 @@ def _clearance(kind: int, p: np.ndarray, params: np.ndarray, gradient: np.ndarra
     return np.nan
 
 
+def _set_based_value(
+    kind: int,
+    ints: np.ndarray,
+    f: np.ndarray,
+    configuration: np.ndarray,
+    R: np.ndarray,
+    p: np.ndarray,
+    rpy: np.ndarray,
+    point: np.ndarray,
+    point_b: np.ndarray,
+    gradient: np.ndarray,
+) -> float:
+    """The value sigma of a set-based task (its row ``ints``, ``f``) at joint poses R, p; for
+    point tasks also its point(s) and the unit gradient of the value in the point (into
+    ``point``, ``point_b``, ``gradient``)."""
+    if kind == 10:
+        return configuration[ints[6]]
+    if kind == 11:
+        return rpy[ints[6]]
+    joint = ints[4]
+    for a in range(3):
+        point[a] = p[joint, a] + R[joint, a, 0] * f[19] + R[joint, a, 1] * f[20] + R[joint, a, 2] * f[21]
+    if kind == 12:
+        return _clearance(ints[6], point, f[25:34], gradient)
+    joint_b = ints[5]
+    for a in range(3):
+        point_b[a] = (
+            p[joint_b, a] + R[joint_b, a, 0] * f[22] + R[joint_b, a, 1] * f[23] + R[joint_b, a, 2] * f[24]
+        )
+    return _unit(point[0] - point_b[0], point[1] - point_b[1], point[2] - point_b[2], gradient)
+
+
+def _set_based_depths(
+    configuration: np.ndarray,
+    joints: np.ndarray,
+    geometry: np.ndarray,
+    ints: np.ndarray,
+    floats: np.ndarray,
+    depths: np.ndarray,
+) -> int:
+    """Every set-based task's depth past its safety threshold (``Thresholds.classify``: 0
+    inside the activation thresholds), as the one-step safety check reads them.
+
+    Args:
+        configuration: Pinocchio configuration (nq,).
+        joints, geometry: the :class:`robots.chain.KinematicChain` arrays.
+        ints, floats: a task table (equality rows are skipped).
+        depths: (n,) output [task units]; equality tasks' entries are left alone.
+
+    Returns:
+        The number of set-based tasks.
+    """
+    nj = joints.shape[0]
+    R = np.empty((nj, 3, 3))
+    p = np.empty((nj, 3))
+    joint_poses(configuration, joints, geometry, R, p)
+    point, point_b, gradient = np.empty(3), np.empty(3), np.empty(3)
+    rpy, T = np.empty(3), np.empty((3, 3))
+    euler = False
+    count = 0
+    for i in range(ints.shape[0]):
+        kind = ints[i, 0]
+        if kind < 10:
+            continue
+        if kind == 11 and not euler:
+            _vehicle_euler(configuration, rpy, T)  # the angles are defined at the singularity too
+            euler = True
+        f = floats[i]
+        value = _set_based_value(kind, ints[i], f, configuration, R, p, rpy, point, point_b, gradient)
+        depth = 0.0
+        if value >= f[2] or value <= f[1]:
+            if value - f[3] > depth:
+                depth = value - f[3]
+            if f[0] - value > depth:
+                depth = f[0] - value
+        depths[i] = depth
+        count += 1
+    return count
+
+
 def _evaluate_activated(
     configuration: np.ndarray,
     joints: np.ndarray,
@@ -454,30 +534,7 @@ def _evaluate_activated(
             errors[i] = np.sqrt(squared)
             continue
         # set-based: the value, and its row only when active
-        if kind == 10:
-            value = configuration[ints[i, 6]]
-        elif kind == 11:
-            value = rpy[ints[i, 6]]
-        elif kind == 12:
-            joint = ints[i, 4]
-            for a in range(3):
-                point[a] = (
-                    p[joint, a] + R[joint, a, 0] * f[19] + R[joint, a, 1] * f[20] + R[joint, a, 2] * f[21]
-                )
-            value = _clearance(ints[i, 6], point, f[25:34], gradient)
-        else:
-            joint, joint_b = ints[i, 4], ints[i, 5]
-            for a in range(3):
-                point[a] = (
-                    p[joint, a] + R[joint, a, 0] * f[19] + R[joint, a, 1] * f[20] + R[joint, a, 2] * f[21]
-                )
-                point_b[a] = (
-                    p[joint_b, a]
-                    + R[joint_b, a, 0] * f[22]
-                    + R[joint_b, a, 1] * f[23]
-                    + R[joint_b, a, 2] * f[24]
-                )
-            value = _unit(point[0] - point_b[0], point[1] - point_b[1], point[2] - point_b[2], gradient)
+        value = _set_based_value(kind, ints[i], f, configuration, R, p, rpy, point, point_b, gradient)
         side = 0
         if value >= f[2]:
             side = 1
@@ -525,6 +582,8 @@ def _evaluate_activated(
 
 
 evaluate_activated = njit(_evaluate_activated)
+set_based_depths = njit(_set_based_depths)
+_set_based_value = njit(_set_based_value)
 _rotation_to_quaternion = njit(_rotation_to_quaternion)
 _quaternion_error = njit(_quaternion_error)
 _vehicle_euler = njit(_vehicle_euler)
@@ -539,6 +598,7 @@ __all__ = [
     "SHAPES",
     "encode_shape",
     "evaluate_activated",
+    "set_based_depths",
     "task_row",
     "write_parameters",
 ]

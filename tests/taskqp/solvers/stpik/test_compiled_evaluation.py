@@ -293,3 +293,48 @@ def test_compiled_off_builds_the_python_path():
     with kernels.use_compiled(False):
         assert STPIK(hierarchy)._compiled is None
     assert STPIK(hierarchy)._compiled is not None
+
+
+def test_environment_switch_builds_the_python_path():
+    """TASKQP_COMPILED=0 in the environment gives STPIK the Python evaluator (checked in a fresh interpreter)."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "from experiments.benchmarks.stpik import problem_b; from taskqp import STPIK; "
+        "h, states = problem_b(); s = STPIK(h); s.solve(states[0]); print(s._compiled is None)"
+    )
+    env = {**os.environ, "TASKQP_COMPILED": "0"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "True"
+
+
+def test_set_based_depths_equal_the_thresholds_classification():
+    """tasks.compiled.set_based_depths gives every set-based task's Thresholds.classify depth (the safety check's)."""
+    from tasks.compiled import set_based_depths
+
+    hierarchy = _uvms_hierarchy()
+    states = _states(UVMS, 8, 7)
+    _centre_thresholds(hierarchy, states)
+    compiled = CompiledEvaluation(hierarchy)
+    table = compiled.table()
+    table.refresh(0.0)
+    depths = np.full(len(table.tasks), -1.0)
+    deep = 0
+    for state in states:
+        count = set_based_depths(
+            state.configuration,
+            compiled.chain.joints,
+            compiled.chain.geometry,
+            table.ints,
+            table.floats,
+            depths,
+        )
+        assert count == len(table.set_based)
+        for i, task in enumerate(table.tasks):
+            if isinstance(task, tasks.SetBasedTask):
+                expected = task.thresholds.classify(float(task.value(state)[0]))[1]
+                assert depths[i] == pytest.approx(expected, abs=TOLERANCE)
+                deep += expected > 0
+    assert deep > 0
