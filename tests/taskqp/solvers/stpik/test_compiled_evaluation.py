@@ -338,3 +338,18 @@ def test_set_based_depths_equal_the_thresholds_classification():
                 assert depths[i] == pytest.approx(expected, abs=TOLERANCE)
                 deep += expected > 0
     assert deep > 0
+
+
+def test_solver_report_has_every_field_of_the_dataclass():
+    """STPIKReport.trusted as the solver builds it sets exactly the dataclass' fields, as the constructor does."""
+    import dataclasses
+
+    from taskqp.solvers.report import STPIKReport
+
+    hierarchy, states = problem_b()
+    report = STPIK(hierarchy).solve(states[0])
+    names = {f.name for f in dataclasses.fields(STPIKReport)}
+    assert set(vars(report)) == names
+    rebuilt = STPIKReport(**{name: getattr(report, name) for name in names})
+    assert all(np.all(getattr(rebuilt, name) == getattr(report, name)) for name in names)
+    assert not report.saturated and report.solver == "stpik-fast"
