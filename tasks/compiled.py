@@ -533,8 +533,30 @@ def _evaluate_activated(
                     checksum += A[row + k, c]
             errors[i] = np.sqrt(squared)
             continue
-        # set-based: the value, and its row only when active
-        value = _set_based_value(kind, ints[i], f, configuration, R, p, rpy, point, point_b, gradient)
+        # set-based: the value, and its row only when active (_set_based_value written out: the
+        # call, with numba's reference counting of its array arguments, cost ~0.8 us on bench (b))
+        if kind == 10:
+            value = configuration[ints[i, 6]]
+        elif kind == 11:
+            value = rpy[ints[i, 6]]
+        else:
+            joint = ints[i, 4]
+            for a in range(3):
+                point[a] = (
+                    p[joint, a] + R[joint, a, 0] * f[19] + R[joint, a, 1] * f[20] + R[joint, a, 2] * f[21]
+                )
+            if kind == 12:
+                value = _clearance(ints[i, 6], point, f[25:34], gradient)
+            else:
+                joint_b = ints[i, 5]
+                for a in range(3):
+                    point_b[a] = (
+                        p[joint_b, a]
+                        + R[joint_b, a, 0] * f[22]
+                        + R[joint_b, a, 1] * f[23]
+                        + R[joint_b, a, 2] * f[24]
+                    )
+                value = _unit(point[0] - point_b[0], point[1] - point_b[1], point[2] - point_b[2], gradient)
         side = 0
         if value >= f[2]:
             side = 1

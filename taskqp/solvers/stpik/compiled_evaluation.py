@@ -122,6 +122,10 @@ class _Table:
         )
         #: the equality blocks per level: views of A and r, the same at every step
         self.blocks = tuple(unpack(self.idle)[0])
+        #: whether references or shapes are read at every step
+        self.dynamic = bool(self.moving or self.shapes)
+        #: the kernel's arguments after the configuration (set by CompiledEvaluation)
+        self.arguments: tuple = ()
 
     def _write_reference(self, i: int, reference: tuple[np.ndarray, np.ndarray], dim: int) -> None:
         desired, rate = reference
@@ -148,6 +152,7 @@ class _Table:
                 if not isinstance(task, SetBasedTask):
                     self._read_reference(i, task)
         self.revisions, self.revision = revisions, sum(revisions)
+        self.dynamic = bool(self.moving or self.shapes)
 
     def refresh(self, t: float) -> bool:
         """Evaluate the moving references at t and re-read the per-step shapes.
@@ -200,6 +205,11 @@ class CompiledEvaluation:
         if self._version != self.hierarchy.version:
             table = _Table(self.hierarchy.enabled_levels(), self.nv) if self.chain is not None else None
             self._table = table = table if table is not None and table.supported else None
+            if table is not None:
+                chain = self.chain  # the kernel's arguments after the configuration, in its order
+                table.arguments = (chain.joints, chain.geometry, table.ints, table.floats, table.references)  # type: ignore[union-attr]
+                table.arguments += (self.weights, table.A, table.r, table.rows, table.rates, table.levels)
+                table.arguments += (table.sides, table.errors, table.active)
             self._version = self.hierarchy.version
         elif table is not None:
             table.sync()
@@ -222,27 +232,11 @@ class CompiledEvaluation:
             a non-finite value, the Euler singularity).
         """
         table = self.table()
-        if table is None or not table.refresh(t):
+        if table is None or (table.dynamic and not table.refresh(t)):
             return None
         if type(state) is not State or state.configuration.shape[0] != self._nq:
             return None  # not this robot's state: the Python path raises its TaskqpError
-        n_active, status = evaluate_activated(
-            state.configuration,
-            self.chain.joints,  # type: ignore[union-attr]
-            self.chain.geometry,  # type: ignore[union-attr]
-            table.ints,
-            table.floats,
-            table.references,
-            self.weights,
-            table.A,
-            table.r,
-            table.rows,
-            table.rates,
-            table.levels,
-            table.sides,
-            table.errors,
-            table.active,
-        )
+        n_active, status = evaluate_activated(state.configuration, *table.arguments)
         if status != OK:
             return None
         names = table.names

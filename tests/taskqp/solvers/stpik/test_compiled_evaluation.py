@@ -199,6 +199,9 @@ def test_replaced_thresholds_gain_and_target_are_picked_up():
     _centre_thresholds(hierarchy, states)
     hierarchy.task("ee_pose").gain = np.full(6, 3.0)
     hierarchy.task("ee_position").set_target([0.1, 0.2, 0.3])
+    hierarchy.task("ee_orientation").set_target(
+        lambda t: (np.array([np.cos(t), np.sin(t), 0, 0]), np.r_[2.0, 0, 0])
+    )
     hierarchy.disable("joint_limit_3")
     _assert_equal_evaluations(hierarchy, states, compiled=compiled)
     assert "joint_limit_3" not in compiled.evaluate_packed(states[0]).task_errors
