@@ -36,7 +36,7 @@ def raw_daqp(problem, solver: HQP):
         raise TaskqpError("raw_daqp needs an HQP on the daqp-hierarchical backend")
     prebuilt = []
     for state in problem.states:
-        levels = solver._evaluator.evaluate(state, 0.0).levels
+        levels = solver.evaluate(state, 0.0).levels
         prebuilt.append([a.copy() for a in native.problem(levels, solver.weights, solver.velocity_limits)])
     count = [0]
 

@@ -59,6 +59,7 @@ from taskqp.solvers.hqp.problem import (
     slack_of,
     strictly_active,
 )
+from taskqp.solvers.hqp.rows import BindingRowsEvaluator
 from taskqp.solvers.report import HQPReport
 from taskqp.solvers.safety import OneStepSafety
 
@@ -97,7 +98,9 @@ class HQP:
     ``backend_options``: keyword arguments of the backend (e.g. ``{"max_iter": 200}`` for
     proxqp). :func:`taskqp.simulate` sets ``dt`` to its control period
     (:meth:`use_control_period`). ``safety_check``: the one-step check of
-    :mod:`taskqp.solvers.safety` on the exactly integrated step (default on).
+    :mod:`taskqp.solvers.safety` on the exactly integrated step (default on). ``prune_rows``:
+    leave out the set-based rows that cannot bind within the velocity limits
+    (:mod:`taskqp.solvers.hqp.rows`; the solution is the same; False: every row, as before).
     """
 
     name = "hqp"
@@ -114,6 +117,7 @@ class HQP:
         fallback: str | None = "auto",
         backend_options: dict | None = None,
         safety_check: bool = True,
+        prune_rows: bool = True,
     ) -> None:
         if not isinstance(hierarchy, Hierarchy):
             raise TaskqpError(f"HQP needs a taskqp.Hierarchy, got {type(hierarchy).__name__}")
@@ -147,7 +151,8 @@ class HQP:
         self._fallback_backend = None  # built on first use
         self._fallbacks: list[str] = []  # this step's fallbacks, for the report
         self._version = hierarchy.version
-        self._evaluator = Evaluator(hierarchy, set_based="bounds", dt=self.dt)
+        self.prune_rows = bool(prune_rows)
+        self._evaluator = self._make_evaluator()
         self._safety = OneStepSafety(hierarchy) if safety_check else None  # taskqp.solvers.safety
 
     def use_control_period(self, dt: float) -> None:
@@ -160,7 +165,28 @@ class HQP:
         dt = as_scalar(dt, "dt", positive=True)
         if dt != self.dt:
             self.dt = dt
-            self._evaluator = Evaluator(self.hierarchy, set_based="bounds", dt=dt)
+            self._evaluator = self._make_evaluator()
+
+    def _make_evaluator(self) -> BindingRowsEvaluator | Evaluator:
+        if self.prune_rows:
+            return BindingRowsEvaluator(self.hierarchy, self.dt)
+        return Evaluator(self.hierarchy, set_based="bounds", dt=self.dt)
+
+    def evaluate(self, state, t: float = 0.0) -> Evaluation:
+        """The tasks' rows this solver's QPs are built from (the set-based rows that can bind,
+        or all of them with ``prune_rows=False``).
+
+        Args:
+            state: the robot state.
+            t: time [s] on the references' clock.
+
+        Returns:
+            The :class:`~taskqp.solvers.evaluation.Evaluation`.
+        """
+        evaluator = self._evaluator
+        if isinstance(evaluator, BindingRowsEvaluator):
+            return evaluator.evaluate(state, t, self.velocity_limits)
+        return evaluator.evaluate(state, t)
 
     def _attempts(self):
         """(name, backend, cold) in the order a level's QP is tried (module doc, point 4)."""
@@ -272,7 +298,7 @@ class HQP:
             self._version = self.hierarchy.version
             if self._qp_backend is not None:
                 self._qp_backend.reset()
-        evaluation = self._evaluator.evaluate(state, t)
+        evaluation = self.evaluate(state, t)
         self._fallbacks = []
         solve = self._hierarchical if self._native is not None else self._cascade
         zeta, info = solve(evaluation.levels)
@@ -304,12 +330,13 @@ class HQP:
             safety_deepened=() if safety is None else safety.deepened,
         )
 
-    @staticmethod
     def _set_based_outcome(
-        evaluation: Evaluation, zeta: np.ndarray
+        self, evaluation: Evaluation, zeta: np.ndarray
     ) -> tuple[dict[str, float], tuple[str, ...]]:
-        """Each set-based task's slack at the solution, and the tasks whose inequality binds."""
-        slacks: dict[str, float] = {}
+        """Each set-based task's slack at the solution, and the tasks whose inequality binds
+        (a dropped row's slack is 0 and it does not bind: :mod:`taskqp.solvers.hqp.rows`)."""
+        evaluator = self._evaluator
+        slacks = evaluator.zero_slacks() if isinstance(evaluator, BindingRowsEvaluator) else {}
         binding: list[str] = []
         for rows in evaluation.levels:
             if not rows.k:

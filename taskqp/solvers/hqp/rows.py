@@ -1,0 +1,240 @@
+"""HQP's task evaluation: every equality row, and only the set-based rows that can bind.
+
+A set-based task gives the row lo <= c zeta <= hi with lo = (sigma_s,l - sigma)/dt and
+hi = (sigma_s,u - sigma)/dt (:func:`taskqp.solvers.evaluation.rate_bounds`). Every QP of HQP
+keeps |zeta_i| <= b_i (the velocity limits, hard), so |c zeta| <= sum_i |c_i| b_i = L. When
+lo < -L - PRUNE_MARGIN and hi > L + PRUNE_MARGIN the row holds, with at least PRUNE_MARGIN to
+spare, at every point of every level's feasible set: its slack is 0 at every optimum and it is
+never active, so dropping it leaves every level's set of optima, hence the solution, unchanged
+(the last, minimum-norm level has a unique optimum). A task far inside its safety thresholds
+whose rate cannot reach them within the velocity limits over one step is such a row; its
+slack (0) and its not binding are what the report gives for it.
+
+Joint limits (:class:`tasks.JointLimit`, c = e_i, L = b_i) are evaluated for a whole level at
+once (their values are joint coordinates); every other task as
+:class:`taskqp.solvers.evaluation.Evaluator` does, with the same formulas, so the rows kept
+are bitwise the Evaluator's.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from taskqp.errors import SolverError
+from taskqp.hierarchy.levels import Hierarchy
+from taskqp.solvers.evaluation import Evaluation, Evaluator, LevelRows, checked_jacobian, clik_reference
+from tasks import JointLimit, SetBasedTask, Side
+
+#: A set-based row is dropped only when it holds with this much to spare [task units/s] at
+#: every velocity within the limits (module doc); above the report's binding tolerance (1e-7),
+#: so a dropped row is never reported binding, and far above the round-off of c zeta.
+PRUNE_MARGIN = 1e-6
+_SIDES = (Side.UPPER.value, Side.LOWER.value)
+
+
+def _threshold(value: float | None, absent: float) -> float:
+    return absent if value is None else float(value)
+
+
+class _JointGroup:
+    """The joint limits of one level as arrays: joints, velocity columns, thresholds (absent
+    sides +-inf), their positions among the level's set-based tasks, and the Thresholds
+    objects they were read from (re-read when a task's thresholds are replaced)."""
+
+    def __init__(self, tasks: list[tuple[int, JointLimit]], robot) -> None:
+        self.tasks = tuple(task for _, task in tasks)
+        self.positions = np.array([p for p, _ in tasks], dtype=np.intp)
+        self.names = tuple(task.name for task in self.tasks)
+        self.joints = np.array([task.joint for task in self.tasks], dtype=np.intp)
+        self.columns = self.joints + (robot.nv - robot.n_joints)
+        self.rows = np.zeros((len(self.tasks), robot.nv))
+        self.rows[np.arange(len(self.tasks)), self.columns] = 1.0  # Eq. (4.32): J = e_i^T
+        self.read_thresholds()
+
+    def read_thresholds(self) -> None:
+        self.thresholds = tuple(task.thresholds for task in self.tasks)
+        th = self.thresholds
+        self.lower_safety = np.array([_threshold(t.lower_safety, -np.inf) for t in th])
+        self.upper_safety = np.array([_threshold(t.upper_safety, np.inf) for t in th])
+        self.lower_activation = np.array([_threshold(t.lower_activation, -np.inf) for t in th])
+        self.upper_activation = np.array([_threshold(t.upper_activation, np.inf) for t in th])
+
+    def refresh(self) -> None:
+        """Re-read the thresholds of tasks whose Thresholds object was replaced."""
+        for task, seen in zip(self.tasks, self.thresholds):
+            if task.thresholds is not seen:
+                self.read_thresholds()
+                return
+
+
+@dataclass(frozen=True)
+class _Level:
+    """One enabled level: its equality tasks, its set-based tasks (in order), the joint
+    limits among them as a :class:`_JointGroup` and the others as (position, task)."""
+
+    index: int
+    equality: tuple
+    equality_names: tuple[str, ...]
+    set_names: tuple[str, ...]
+    joints: _JointGroup | None
+    others: tuple[tuple[int, SetBasedTask], ...]
+
+
+class BindingRowsEvaluator:
+    """``BindingRowsEvaluator(hierarchy, dt).evaluate(state, t, limits) -> Evaluation`` with
+    the set-based rows that can bind only (module doc)."""
+
+    def __init__(self, hierarchy: Hierarchy, dt: float) -> None:
+        self.hierarchy = hierarchy
+        self.robot = hierarchy.robot
+        self.nv = self.robot.nv
+        self.dt = float(dt)
+        self._reference = Evaluator(hierarchy, set_based="bounds", dt=dt)  # names the non-finite task
+        self._version = -1
+        self._levels: list[_Level] = []
+        self._empty = np.zeros((0, self.nv))
+        self._none = np.zeros(0)
+        self._errors_template: dict[str, float] = {}
+        self._slacks_template: dict[str, float] = {}
+
+    def zero_slacks(self) -> dict[str, float]:
+        """{name: 0.0} for every enabled set-based task, in the hierarchy's order (the slacks of
+        the dropped rows; a solver overwrites the kept ones')."""
+        self.plan()
+        return dict(self._slacks_template)
+
+    def plan(self) -> list[_Level]:
+        """The enabled levels, rebuilt when the hierarchy's version changes."""
+        if self._version != self.hierarchy.version:
+            levels: list[_Level] = []
+            names: list[str] = []
+            for index, tasks in enumerate(self.hierarchy.enabled_levels()):
+                equality = tuple(t for t in tasks if not isinstance(t, SetBasedTask))
+                set_based = [t for t in tasks if isinstance(t, SetBasedTask)]
+                joint = [(p, t) for p, t in enumerate(set_based) if type(t) is JointLimit]
+                others = tuple((p, t) for p, t in enumerate(set_based) if type(t) is not JointLimit)
+                levels.append(
+                    _Level(
+                        index,
+                        equality,
+                        tuple(t.name for t in equality),
+                        tuple(t.name for t in set_based),
+                        _JointGroup(joint, self.robot) if joint else None,
+                        others,
+                    )
+                )
+                names.extend(t.name for t in tasks)
+            self._levels = levels
+            self._errors_template = dict.fromkeys(names, 0.0)
+            self._slacks_template = dict.fromkeys((n for level in levels for n in level.set_names), 0.0)
+            self._version = self.hierarchy.version
+        return self._levels
+
+    def evaluate(self, state, t: float, limits: np.ndarray) -> Evaluation:
+        """Evaluate every enabled task once; keep the set-based rows that can bind.
+
+        Args:
+            state: the robot state.
+            t: time [s] on the references' clock.
+            limits: the velocity limits b (nv,) every QP keeps (inf: none).
+
+        Returns:
+            The :class:`~taskqp.solvers.evaluation.Evaluation` (``active`` and ``task_errors``
+            of every task; ``levels`` with the kept set-based rows, in order).
+
+        Raises:
+            SolverError: a Jacobian has the wrong shape, or a value, Jacobian or reference is
+                NaN/inf (named as :class:`~taskqp.solvers.evaluation.Evaluator` names it).
+        """
+        nv, dt, empty, none = self.nv, self.dt, self._empty, self._none
+        plan = self.plan()
+        errors = dict(self._errors_template)
+        levels: list[LevelRows] = []
+        equality: list[tuple[np.ndarray, np.ndarray] | None] = []
+        crossed: list[tuple[int, int, str, str]] = []  # (level, position, name, side)
+        checksum = 0.0
+        finite_limits = np.isfinite(limits)
+        for level in plan:
+            index = level.index
+            if level.equality:
+                eq_rows, eq_rates = [], []
+                for task in level.equality:
+                    eq_rows.append(checked_jacobian(task, state, nv, index))
+                    rate, errors[task.name] = clik_reference(task, state, t)
+                    eq_rates.append(rate)
+                if len(eq_rows) == 1:
+                    A, r = eq_rows[0], eq_rates[0]
+                else:
+                    A, r = np.vstack(eq_rows), np.concatenate(eq_rates)
+                checksum += A.sum() + r.sum()
+                equality.append((A, r))
+            else:
+                A, r = empty, none
+                equality.append(None)
+            kept: list[tuple[int, np.ndarray, float, float]] = []  # (position, row, lo, hi)
+            group = level.joints
+            if group is not None:
+                group.refresh()
+                value = state.q[group.joints]
+                checksum += value.sum()
+                upper = value >= group.upper_activation
+                lower = ~upper & (value <= group.lower_activation)
+                depth = np.maximum(np.maximum(value - group.upper_safety, group.lower_safety - value), 0.0)
+                depth[~(upper | lower)] = 0.0
+                errors.update(zip(group.names, depth.tolist()))
+                for k in np.flatnonzero(upper | lower):
+                    which = _SIDES[0] if upper[k] else _SIDES[1]
+                    crossed.append((index, int(group.positions[k]), group.names[k], which))
+                lo = (group.lower_safety - value) / dt
+                hi = (group.upper_safety - value) / dt
+                reach = limits[group.columns] + PRUNE_MARGIN
+                for k in np.flatnonzero((lo >= -reach) | (hi <= reach)):
+                    kept.append((int(group.positions[k]), group.rows[k], float(lo[k]), float(hi[k])))
+            for position, task in level.others:
+                value = float(task.value(state)[0])
+                side, errors[task.name] = task.thresholds.classify(value)
+                if side is not None:
+                    crossed.append((index, position, task.name, side.value))
+                row = checked_jacobian(task, state, nv, index)[0]
+                th = task.thresholds
+                lo = -np.inf if th.lower_safety is None else (th.lower_safety - value) / dt
+                hi = np.inf if th.upper_safety is None else (th.upper_safety - value) / dt
+                checksum += row.sum() + (0.0 if math.isfinite(value) else math.nan)
+                spare = row != 0.0
+                if np.any(spare & ~finite_limits):
+                    kept.append((position, row, lo, hi))
+                    continue
+                reach = float(np.abs(row[spare]) @ limits[spare]) + PRUNE_MARGIN
+                if lo >= -reach or hi <= reach:
+                    kept.append((position, row, lo, hi))
+            if kept:
+                if len(kept) > 1 and group is not None and level.others:
+                    kept.sort(key=lambda item: item[0])
+                names = level.set_names
+                levels.append(
+                    LevelRows(
+                        index,
+                        level.equality_names,
+                        A,
+                        r,
+                        tuple(names[p] for p, *_ in kept),
+                        np.array([row for _, row, _, _ in kept]),
+                        np.array([lo for _, _, lo, _ in kept]),
+                        np.array([hi for _, _, _, hi in kept]),
+                    )
+                )
+            else:
+                levels.append(LevelRows(index, level.equality_names, A, r, (), empty, none, none))
+        if not math.isfinite(checksum):
+            self._reference.evaluate(state, t)  # raises, naming the task
+            raise SolverError("a task's value, Jacobian or reference is not finite")
+        if len(crossed) > 1:
+            crossed.sort(key=lambda item: (item[0], item[1]))
+        active = tuple((name, side) for _, _, name, side in crossed)
+        return Evaluation(tuple(levels), errors, active, (), equality)
+
+
+__all__ = ["PRUNE_MARGIN", "BindingRowsEvaluator"]
