@@ -12,6 +12,11 @@ than it was beyond that band, so no creeping by a tolerance per step; when it wo
 shrunk by the largest factor
 s in [0, 1] found by bisection (:data:`BISECTIONS` halvings) for which it does not (s = 0
 always passes: the state, and so every depth, stays).
+
+Joint limits (:class:`tasks.JointLimit`) are checked as arrays: on a robot whose joints have
+one coordinate each (robots.arm makes continuous joints so), the integration moves q_i by
+exactly zeta_i dt, so their end values need no integration; the other tasks are evaluated on
+the integrated state (the integration is skipped when there are none).
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ import numpy as np
 
 from taskqp.errors import TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
+from taskqp.solvers.joint_limits import JointLimitArrays, is_joint_limit
 from tasks import SetBasedTask
 
 #: The band past a safety threshold a step may end in [task units: m or rad]. The QP backends
@@ -55,6 +61,9 @@ class OneStepSafety:
         self.robot = hierarchy.robot
         self._version = -1
         self._tasks: list[SetBasedTask] = []
+        self._joint_positions = np.zeros(0, dtype=np.intp)
+        self._joints: JointLimitArrays | None = None
+        self._others: list[tuple[int, SetBasedTask]] = []
 
     def _set_based(self) -> list[SetBasedTask]:
         if self._version != self.hierarchy.version:
@@ -64,11 +73,33 @@ class OneStepSafety:
                 for task in level
                 if isinstance(task, SetBasedTask)
             ]
+            robot = self.robot
+            # 1-coordinate joints (nq = nv on the arm): the step moves q_i by exactly zeta_i dt
+            simple = robot.model.nq - robot.model.nv == (1 if robot.floating else 0)
+            joint = [k for k, t in enumerate(self._tasks) if simple and is_joint_limit(t)]
+            self._joint_positions = np.array(joint, dtype=np.intp)
+            self._joints = JointLimitArrays([self._tasks[k] for k in joint], robot) if joint else None
+            self._others = [(k, t) for k, t in enumerate(self._tasks) if k not in joint]
             self._version = self.hierarchy.version
         return self._tasks
 
-    def _depths(self, state) -> np.ndarray:
-        return np.array([t.thresholds.classify(float(t.value(state)[0]))[1] for t in self._set_based()])
+    def _depths(self, state, zeta: np.ndarray | None = None, dt: float = 0.0) -> np.ndarray:
+        """Each task's depth past safety at ``state``, or after the step ``zeta`` (nv,) for
+        ``dt``: the joint limits' values q_i + zeta_i dt are Pinocchio's integration of a
+        1-coordinate joint (bitwise), the other tasks' from the integrated state."""
+        depths = np.empty(len(self._tasks))
+        joints = self._joints
+        if joints is not None:
+            joints.refresh()
+            values = joints.values(state)
+            if zeta is not None:
+                values = values + zeta[joints.columns] * dt
+            depths[self._joint_positions] = joints.depths(values)
+        if self._others:
+            at = state if zeta is None else self.robot.integrate(state, zeta, dt)
+            for k, task in self._others:
+                depths[k] = task.thresholds.classify(float(task.value(at)[0]))[1]
+        return depths
 
     def check(self, state, zeta: np.ndarray, dt: float) -> SafetyOutcome:
         """Shrink zeta until the exactly integrated step deepens no task past safety.
@@ -90,10 +121,9 @@ class OneStepSafety:
         if not tasks:
             return SafetyOutcome(zeta, 1.0, ())
         limit = np.maximum(self._depths(state) + ROUND_OFF, DEPTH_TOLERANCE)
-        integrate = self.robot.integrate
 
         def excess(factor: float) -> np.ndarray:
-            return self._depths(integrate(state, factor * zeta, dt)) - limit
+            return self._depths(state, factor * zeta, dt) - limit
 
         first = excess(1.0)
         if np.all(first <= 0.0):

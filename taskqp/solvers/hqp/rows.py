@@ -25,49 +25,29 @@ import numpy as np
 
 from taskqp.errors import SolverError
 from taskqp.hierarchy.levels import Hierarchy
-from taskqp.solvers.evaluation import Evaluation, Evaluator, LevelRows, checked_jacobian, clik_reference
-from tasks import JointLimit, SetBasedTask, Side
+from taskqp.solvers.evaluation import (
+    Evaluation,
+    Evaluator,
+    LevelRows,
+    checked_jacobian,
+    clik_reference,
+    rate_bounds,
+)
+from taskqp.solvers.joint_limits import JointLimitArrays, is_joint_limit
+from tasks import SetBasedTask
 
 #: A set-based row is dropped only when it holds with this much to spare [task units/s] at
 #: every velocity within the limits (module doc); above the report's binding tolerance (1e-7),
 #: so a dropped row is never reported binding, and far above the round-off of c zeta.
 PRUNE_MARGIN = 1e-6
-_SIDES = (Side.UPPER.value, Side.LOWER.value)
 
 
-def _threshold(value: float | None, absent: float) -> float:
-    return absent if value is None else float(value)
+class _JointGroup(JointLimitArrays):
+    """The joint limits of one level, with their positions among its set-based tasks."""
 
-
-class _JointGroup:
-    """The joint limits of one level as arrays: joints, velocity columns, thresholds (absent
-    sides +-inf), their positions among the level's set-based tasks, and the Thresholds
-    objects they were read from (re-read when a task's thresholds are replaced)."""
-
-    def __init__(self, tasks: list[tuple[int, JointLimit]], robot) -> None:
-        self.tasks = tuple(task for _, task in tasks)
+    def __init__(self, tasks: list[tuple[int, SetBasedTask]], robot) -> None:
+        super().__init__([task for _, task in tasks], robot)
         self.positions = np.array([p for p, _ in tasks], dtype=np.intp)
-        self.names = tuple(task.name for task in self.tasks)
-        self.joints = np.array([task.joint for task in self.tasks], dtype=np.intp)
-        self.columns = self.joints + (robot.nv - robot.n_joints)
-        self.rows = np.zeros((len(self.tasks), robot.nv))
-        self.rows[np.arange(len(self.tasks)), self.columns] = 1.0  # Eq. (4.32): J = e_i^T
-        self.read_thresholds()
-
-    def read_thresholds(self) -> None:
-        self.thresholds = tuple(task.thresholds for task in self.tasks)
-        th = self.thresholds
-        self.lower_safety = np.array([_threshold(t.lower_safety, -np.inf) for t in th])
-        self.upper_safety = np.array([_threshold(t.upper_safety, np.inf) for t in th])
-        self.lower_activation = np.array([_threshold(t.lower_activation, -np.inf) for t in th])
-        self.upper_activation = np.array([_threshold(t.upper_activation, np.inf) for t in th])
-
-    def refresh(self) -> None:
-        """Re-read the thresholds of tasks whose Thresholds object was replaced."""
-        for task, seen in zip(self.tasks, self.thresholds):
-            if task.thresholds is not seen:
-                self.read_thresholds()
-                return
 
 
 @dataclass(frozen=True)
@@ -114,8 +94,8 @@ class BindingRowsEvaluator:
             for index, tasks in enumerate(self.hierarchy.enabled_levels()):
                 equality = tuple(t for t in tasks if not isinstance(t, SetBasedTask))
                 set_based = [t for t in tasks if isinstance(t, SetBasedTask)]
-                joint = [(p, t) for p, t in enumerate(set_based) if type(t) is JointLimit]
-                others = tuple((p, t) for p, t in enumerate(set_based) if type(t) is not JointLimit)
+                joint = [(p, t) for p, t in enumerate(set_based) if is_joint_limit(t)]
+                others = tuple((p, t) for p, t in enumerate(set_based) if not is_joint_limit(t))
                 levels.append(
                     _Level(
                         index,
@@ -178,30 +158,24 @@ class BindingRowsEvaluator:
             group = level.joints
             if group is not None:
                 group.refresh()
-                value = state.q[group.joints]
-                checksum += value.sum()
-                upper = value >= group.upper_activation
-                lower = ~upper & (value <= group.lower_activation)
-                depth = np.maximum(np.maximum(value - group.upper_safety, group.lower_safety - value), 0.0)
-                depth[~(upper | lower)] = 0.0
+                values = group.values(state)
+                checksum += values.sum()
+                upper, lower, depth = group.classify(values)
                 errors.update(zip(group.names, depth.tolist()))
                 for k in np.flatnonzero(upper | lower):
-                    which = _SIDES[0] if upper[k] else _SIDES[1]
-                    crossed.append((index, int(group.positions[k]), group.names[k], which))
-                lo = (group.lower_safety - value) / dt
-                hi = (group.upper_safety - value) / dt
-                reach = limits[group.columns] + PRUNE_MARGIN
-                for k in np.flatnonzero((lo >= -reach) | (hi <= reach)):
-                    kept.append((int(group.positions[k]), group.rows[k], float(lo[k]), float(hi[k])))
+                    crossed.append((index, int(group.positions[k]), group.names[k], group.side(upper[k])))
+                lows = (group.lower_safety - values) / dt  # rate_bounds, row by row
+                highs = (group.upper_safety - values) / dt
+                reaches = limits[group.columns] + PRUNE_MARGIN
+                for k in np.flatnonzero((lows >= -reaches) | (highs <= reaches)):
+                    kept.append((int(group.positions[k]), group.rows[k], float(lows[k]), float(highs[k])))
             for position, task in level.others:
                 value = float(task.value(state)[0])
                 side, errors[task.name] = task.thresholds.classify(value)
                 if side is not None:
                     crossed.append((index, position, task.name, side.value))
                 row = checked_jacobian(task, state, nv, index)[0]
-                th = task.thresholds
-                lo = -np.inf if th.lower_safety is None else (th.lower_safety - value) / dt
-                hi = np.inf if th.upper_safety is None else (th.upper_safety - value) / dt
+                lo, hi = rate_bounds(task, value, dt)
                 checksum += row.sum() + (0.0 if math.isfinite(value) else math.nan)
                 spare = row != 0.0
                 if np.any(spare & ~finite_limits):

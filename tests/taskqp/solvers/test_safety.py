@@ -72,3 +72,64 @@ def test_check_rejects_a_bad_dt(uvms):
     altitude, state = _at_minimum_altitude(uvms)
     with pytest.raises(taskqp.TaskqpError, match="dt"):
         OneStepSafety(Hierarchy([altitude])).check(state, np.zeros(uvms.nv), 0.0)
+
+
+def _reference_check(hierarchy, state, zeta, dt):
+    """The check as first written: every task evaluated on the exactly integrated state."""
+    from taskqp.solvers.safety import BISECTIONS, ROUND_OFF
+
+    robot = hierarchy.robot
+    set_based = [
+        t for level in hierarchy.enabled_levels() for t in level if isinstance(t, tasks.SetBasedTask)
+    ]
+
+    def depths(at):
+        return np.array([t.thresholds.classify(float(t.value(at)[0]))[1] for t in set_based])
+
+    limit = np.maximum(depths(state) + ROUND_OFF, DEPTH_TOLERANCE)
+    if np.all(depths(robot.integrate(state, zeta, dt)) <= limit):
+        return 1.0
+    low, high = 0.0, 1.0
+    for _ in range(BISECTIONS):
+        middle = 0.5 * (low + high)
+        if np.all(depths(robot.integrate(state, middle * zeta, dt)) <= limit):
+            low = middle
+        else:
+            high = middle
+    return low
+
+
+def test_joint_limits_checked_as_arrays_equal_the_integrated_check(jaco2, uvms):
+    """Joint limits' end values q_i + zeta_i dt are bitwise Pinocchio's integration, and the
+    check (joint limits as arrays, the altitude on the integrated state) gives the factor of the
+    check evaluating every task on the integrated state, on random states near the limits."""
+    from experiments.benchmarks.problems import seven_joint_limits
+
+    rng = np.random.default_rng(11)
+    for robot in (jaco2, uvms):
+        limits = seven_joint_limits(robot)
+        extra = [tasks.MinimumAltitude(robot, tasks.FlatSeabed(6.0), MINIMUM)] if robot.floating else []
+        hierarchy = Hierarchy([limits + extra])
+        check = OneStepSafety(hierarchy)
+        factors = []
+        for _ in range(40):
+            state = robot.random_state(rng)
+            q = state.q.copy()
+            task = limits[rng.integers(7)]
+            q[task.joint] = task.thresholds.upper_safety + rng.uniform(-0.01, 0.002)
+            state = (
+                robot.state(q=q)
+                if not robot.floating
+                else robot.state(
+                    position=[0.0, 0.0, 6.0 - MINIMUM + rng.uniform(-0.002, 0.01)],
+                    quaternion=state.quaternion,
+                    q=q,
+                )
+            )
+            zeta = rng.normal(size=robot.nv) * 0.5
+            end = robot.integrate(state, zeta, DT)
+            np.testing.assert_array_equal(state.q + zeta[robot.nv - 7 :] * DT, end.q)
+            factor = check.check(state, zeta, DT).factor
+            assert factor == _reference_check(hierarchy, state, zeta, DT)
+            factors.append(factor)
+        assert min(factors) < 1.0 and max(factors) == 1.0  # both outcomes occurred
