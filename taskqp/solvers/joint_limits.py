@@ -66,8 +66,9 @@ class JointLimitArrays:
         return upper, lower, depth
 
     def depths(self, value: np.ndarray) -> np.ndarray:
-        """The depth past safety of :meth:`classify` alone."""
-        return self.classify(value)[2]
+        """The depth past safety of :meth:`classify` alone: max(v - upper, lower - v, 0), which
+        is 0 wherever no activation threshold is crossed (they lie inside the safety ones)."""
+        return np.maximum(np.maximum(value - self.upper_safety, self.lower_safety - value), 0.0)
 
     @staticmethod
     def side(upper: bool) -> str:

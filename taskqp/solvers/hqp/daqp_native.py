@@ -18,6 +18,7 @@ the hierarchy's levels, the minimum-norm level.
 from __future__ import annotations
 
 from ctypes import c_int
+from typing import Any
 
 import numpy as np
 
@@ -85,6 +86,12 @@ class _Template:
             offset += m
             ends.append(row)
         self.break_points = np.array(ends, dtype=np.intc)
+        self.model: Any = None  # the daqp.Model solving this layout's problem, set up on first use
+
+    @property
+    def problem(self) -> tuple:
+        """(H, f, A, bupper, blower, sense, break_points), the arrays themselves."""
+        return self.H, self.f, self.A, self.bupper, self.blower, self.sense, self.break_points
 
     def fill(self, levels: tuple[LevelRows, ...]) -> None:
         """Write this step's rows and bounds (the levels must have the template's layout)."""
@@ -105,11 +112,18 @@ class _Template:
                 np.maximum(rows.lower, -DAQP_INF, out=lower[rs])
 
 
+#: Templates kept per hierarchy (one per layout met: the set-based rows kept vary with the
+#: state, taskqp.solvers.hqp.rows); beyond this many the cache starts afresh.
+MAX_TEMPLATES = 32
+
+
 class DAQPHierarchy:
     """Builds and solves the single hierarchical problem; ``solve`` returns (zeta, status, ok).
 
-    The problem is built in place in a :class:`_Template` kept while the hierarchy's layout
-    (rows per level), the weights and the velocity limits stay the same."""
+    The problem is built in place in a :class:`_Template` per layout (rows per level), kept
+    while the weights and the velocity limits stay the same; each template keeps its own
+    ``daqp.Model`` (DAQP's workspace, allocated once), updated with the step's rows and solved
+    from scratch (the working set is reset every step: the same answer as ``daqp.solve``)."""
 
     name = "daqp-hierarchical"
 
@@ -118,27 +132,29 @@ class DAQPHierarchy:
         import daqp
 
         self._daqp = daqp
-        self._template: _Template | None = None
-        self._key: tuple | None = None
+        self._templates: dict[tuple, _Template] = {}
+        self._key: tuple[bytes, bytes] | None = None
+
+    def _template(self, layout: tuple, weights: np.ndarray, limits: np.ndarray) -> _Template:
+        key = (weights.tobytes(), limits.tobytes())
+        if key != self._key or (len(self._templates) >= MAX_TEMPLATES and layout not in self._templates):
+            self._templates.clear()
+            self._key = key
+        template = self._templates.get(layout)
+        if template is None:
+            template = self._templates[layout] = _Template(layout, weights, limits)
+        return template
+
+    def _filled(self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray) -> _Template:
+        levels = tuple(rows for rows in levels if rows.m or rows.k)
+        template = self._template(tuple((rows.m, rows.k) for rows in levels), weights, limits)
+        template.fill(levels)
+        return template
 
     def problem(self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray):
         """(H, f, A, bupper, blower, sense, break_points) of DAQP's problem (module doc); the
-        arrays are the template's, overwritten by the next call."""
-        levels = tuple(rows for rows in levels if rows.m or rows.k)
-        layout = tuple((rows.m, rows.k) for rows in levels)
-        template = self._template
-        if (
-            template is None
-            or self._key is None
-            or self._key[0] != layout
-            or not np.array_equal(self._key[1], weights)
-            or not np.array_equal(self._key[2], limits)
-        ):
-            template = self._template = _Template(layout, weights, limits)
-            self._key = (layout, weights.copy(), limits.copy())
-        template.fill(levels)
-        t = template
-        return t.H, t.f, t.A, t.bupper, t.blower, t.sense, t.break_points
+        arrays are the template's, overwritten by the next call with the same layout."""
+        return self._filled(levels, weights, limits).problem
 
     def solve_problem(self, problem: tuple) -> tuple:
         """DAQP's own solve of a built :meth:`problem` (what ``taskqp bench hqp`` times raw).
@@ -162,14 +178,29 @@ class DAQPHierarchy:
             dual_tol=DAQP_TOLERANCE,
         )
 
+    def _solve_in_model(self, template: _Template) -> tuple:
+        """:meth:`solve_problem` of the template's problem in its reusable ``daqp.Model``
+        (the same answer, bitwise: the model is updated with every row and the cold working set)."""
+        t = template
+        if t.model is None:
+            model = self._daqp.Model()
+            flag, _ = model.setup(t.H, t.f, t.A, t.bupper, t.blower, t.sense, break_points=t.break_points)
+            if flag < 0:
+                return self.solve_problem(t.problem)
+            model.settings = {"primal_tol": DAQP_TOLERANCE, "dual_tol": DAQP_TOLERANCE}
+            t.model = model
+        elif t.model.update(A=t.A, bupper=t.bupper, blower=t.blower, sense=t.sense) < 0:
+            t.model = None
+            return self.solve_problem(t.problem)
+        return t.model.solve()
+
     def solve(
         self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray
     ) -> tuple[np.ndarray, str, bool, int]:
         """(zeta, status, ok, iterations) for the evaluated levels."""
-        x, _, flag, info = self.solve_problem(self.problem(levels, weights, limits))
-        nv = weights.size
+        x, _, flag, info = self._solve_in_model(self._filled(levels, weights, limits))
         return (
-            np.asarray(x[:nv], dtype=float).copy(),
+            x[: weights.size].copy(),
             exit_status(int(flag)),
             flag > 0,
             int(info["iterations"]),

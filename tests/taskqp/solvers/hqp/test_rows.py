@@ -12,9 +12,11 @@ from taskqp.solvers.evaluation import Evaluator
 from taskqp.solvers.hqp.rows import PRUNE_MARGIN, BindingRowsEvaluator
 
 DT = 0.01
-#: Solutions with and without the dropped rows agree to the backends' tolerance (osqp's ADMM
-#: meets 1e-8 on its residuals, the others 1e-9).
-SOLUTION_TOL = {"osqp": 1e-6, "clarabel": 1e-7}
+#: Solutions with and without the dropped rows agree to the backends' tolerance: their KKT
+#: residuals are 1e-9 (osqp 1e-8), and a residual r moves zeta by up to r / s_min^2 along the
+#: weakly determined directions; the warm-started ones (proxqp) also start from different
+#: histories (the QP shapes differ).
+SOLUTION_TOL = {"osqp": 1e-6, "clarabel": 1e-7, "proxqp": 1e-7}
 DEFAULT_SOLUTION_TOL = 1e-8
 
 
