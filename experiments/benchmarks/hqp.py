@@ -8,17 +8,22 @@ sequence (interleaved calls, so machine noise hits every solver alike). ``ratio`
 median over STPIK's (fast search, default damping) timed in the same interleaved group; the
 slow backends (osqp, clarabel: ~ms a step) form a second group with fewer repeats.
 
-``daqp-raw``: DAQP's own solve of the same problems daqp-hierarchical builds (prebuilt, one
-per state), timed in the first group; ``ratio_to_raw`` = daqp-hierarchical's median over it
-(the target: <= 1.6), i.e. what evaluating the tasks, building the problem and the report
-add around the solver.
+``raw_us``: the backend's own solves of the same problems, prebuilt (one per state), timed in
+the same interleaved group: for daqp-hierarchical DAQP's ``daqp.solve`` of the lifted problem
+it builds (with the set-based rows that can bind only), for the cascade backends the level
+QPs the cascade solved at each state, on a backend object of their own (proxqp warm-started
+from its previous solves, as in the cascade). ``ratio_to_raw`` = the HQP step's median over
+it, i.e. what evaluating the tasks, building the problems, the checks and the report add
+around the solver (the target for daqp-hierarchical: <= 1.6); ``ratio_to_raw_all_rows``:
+over DAQP's solve of the problem with every set-based row (main's problem before the rows
+were dropped), timed alongside.
 """
 
 from __future__ import annotations
 
 from experiments.benchmarks.problems import bench_problems
 from taskqp import HQP, STPIK, TaskqpError
-from taskqp.solvers.hqp.backends import BACKENDS
+from taskqp.solvers.hqp.backends import BACKENDS, make_backend
 from taskqp.tools.registry import Benchmark
 from taskqp.tools.timing import summarize, time_calls
 
@@ -29,8 +34,21 @@ SLOW_REPEAT_FRACTION = 0.25
 TARGET_RAW_RATIO = 1.6
 
 
+def _cycling(items: list, solve):
+    """A zero-argument callable calling ``solve`` on the next item each call (wrapping around)."""
+    count = [0]
+
+    def call():
+        item = items[count[0] % len(items)]
+        count[0] += 1
+        return solve(item)
+
+    return call
+
+
 def raw_daqp(problem, solver: HQP):
-    """A callable solving, in turn, DAQP's prebuilt problem of each of the problem's states."""
+    """A callable solving, in turn, DAQP's prebuilt problem of each of the problem's states
+    (as ``solver`` builds it: with its rows, dropped or all)."""
     native = solver._native
     if native is None:
         raise TaskqpError("raw_daqp needs an HQP on the daqp-hierarchical backend")
@@ -38,20 +56,43 @@ def raw_daqp(problem, solver: HQP):
     for state in problem.states:
         levels = solver.evaluate(state, 0.0).levels
         prebuilt.append([a.copy() for a in native.problem(levels, solver.weights, solver.velocity_limits)])
-    count = [0]
+    return _cycling(prebuilt, native.solve_problem)
 
-    def solve():
-        problem_now = prebuilt[count[0] % len(prebuilt)]
-        count[0] += 1
-        return native.solve_problem(problem_now)
 
-    return solve
+def raw_cascade(problem, backend: str):
+    """A callable solving, in turn, the level QPs the cascade on ``backend`` solves at each of
+    the problem's states (recorded from a run through them), on a backend object of its own
+    (warm-started from its previous solves where the backend does that)."""
+    solver = HQP(problem.hierarchy, backend)
+    recorded: list = []
+    solve_level = solver._solve_level
+
+    def record(rows, qp):
+        recorded[-1].append((rows.index, qp))
+        return solve_level(rows, qp)
+
+    solver._solve_level = record  # type: ignore[method-assign]
+    for state in problem.states:
+        recorded.append([])
+        solver.solve(state)
+    qp_backend = make_backend(backend)
+
+    def solve(qps):
+        return [qp_backend.solve(qp, index) for index, qp in qps]
+
+    return _cycling(recorded, solve)
 
 
 def _time(problem, solvers: dict, repeat: int) -> dict[str, dict[str, float]]:
     calls = {name: problem.cycling(solver) for name, solver in solvers.items()}
-    if "hqp-daqp-hierarchical" in solvers:
-        calls["daqp-raw"] = raw_daqp(problem, solvers["hqp-daqp-hierarchical"])
+    for name, solver in solvers.items():
+        if name == "hqp-daqp-hierarchical":
+            calls["raw-daqp-hierarchical"] = raw_daqp(problem, solver)
+            calls["raw-daqp-hierarchical-all-rows"] = raw_daqp(
+                problem, HQP(problem.hierarchy, "daqp-hierarchical", prune_rows=False)
+            )
+        elif name.startswith("hqp-"):
+            calls[f"raw-{solver.backend}"] = raw_cascade(problem, solver.backend)
     return {name: summarize(samples) for name, samples in time_calls(calls, repeat=repeat).items()}
 
 
@@ -63,11 +104,11 @@ def run(repeat: int) -> list[dict]:
             (max(int(repeat * SLOW_REPEAT_FRACTION), 10), list(SLOW_BACKENDS)),
         ]
         for index, (count, backends) in enumerate(groups):
-            solvers = {"stpik": STPIK(problem.hierarchy)}  # timed in every group, for the ratios
+            solvers: dict = {"stpik": STPIK(problem.hierarchy)}  # timed in every group, for the ratios
             solvers.update({f"hqp-{b}": HQP(problem.hierarchy, b) for b in backends})
             timings = _time(problem, solvers, count)
             for name, stats in timings.items():
-                if name == "stpik" and index > 0:
+                if (name == "stpik" and index > 0) or name.startswith("raw-"):
                     continue
                 rows.append(
                     {
@@ -79,8 +120,14 @@ def run(repeat: int) -> list[dict]:
                         "ratio_to_stpik": stats["median_us"] / timings["stpik"]["median_us"],
                     }
                 )
+                if name.startswith("hqp-"):
+                    raw = timings[f"raw-{name[4:]}"]["median_us"]
+                    rows[-1]["raw_us"] = raw
+                    rows[-1]["ratio_to_raw"] = stats["median_us"] / raw
                 if name == "hqp-daqp-hierarchical":
-                    rows[-1]["ratio_to_raw"] = stats["median_us"] / timings["daqp-raw"]["median_us"]
+                    all_rows = timings["raw-daqp-hierarchical-all-rows"]["median_us"]
+                    rows[-1]["raw_all_rows_us"] = all_rows
+                    rows[-1]["ratio_to_raw_all_rows"] = stats["median_us"] / all_rows
                     rows[-1]["target"] = f"ratio_to_raw <= {TARGET_RAW_RATIO:g}"
     return rows
 

@@ -21,3 +21,16 @@ def test_bench_hqp_prints_every_backend_beside_stpik(capsys):
     for name in ["stpik"] + [f"hqp-{b}" for b in BACKENDS]:
         assert out.count(f" {name} ") == 4, name
     assert "(a) Jaco2" in out and "(b) UVMS" in out and "(b') UVMS" in out and "ratio_to_stpik" in out
+
+
+def test_bench_hqp_gives_every_backend_its_raw_solve(capsys):
+    """Every HQP row carries the backend's raw solve and the ratio to it; daqp-hierarchical's
+    also the raw solve of the problem with every set-based row."""
+    from experiments.benchmarks.hqp import run
+
+    rows = run(3)
+    hqp = [row for row in rows if row["solver"].startswith("hqp-")]
+    assert len(hqp) == 4 * len(BACKENDS)
+    assert all(row["raw_us"] > 0 and row["ratio_to_raw"] > 0 for row in hqp)
+    native = [row for row in hqp if row["solver"] == "hqp-daqp-hierarchical"]
+    assert all(row["raw_all_rows_us"] > 0 for row in native)
