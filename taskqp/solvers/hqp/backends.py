@@ -22,9 +22,16 @@ from taskqp.solvers.hqp.problem import LevelQP, QPResult
 #: Absolute tolerance asked of every backend (their defaults are too loose to compare solvers).
 EPS_ABS = 1e-9
 
-#: proxsuite's primal/dual infeasibility thresholds (its defaults, 1e-4, are crossed by
-#: feasible but degenerate problems).
-INFEASIBILITY_TOLERANCE = 1e-12
+#: proxsuite's primal/dual infeasibility thresholds: 0, i.e. never declare either. Every QP of
+#: the cascade is feasible by construction (the solution of the levels above satisfies it) and
+#: strictly convex (H >= rho I), so neither certificate can be right; proxsuite then stops on
+#: convergence or its iteration limit, and the cascade's KKT check decides. Its tests on the
+#: dual iterates' steps fire on feasible degenerate levels even at 1e-12 (its default is
+#: 1e-4): compare-solvers, seed 1, scenes 7, 21, 63 (reach), the attitude level with 12
+#: equality rows on 13 variables (a segment of a line feasible; clarabel, daqp and osqp solve
+#: it to 1e-16): PROXQP_PRIMAL_INFEASIBLE after 7-9 iterations, PROXQP_SOLVED in 12-14 without
+#: the test (docs/performance.md, "HQP runs that failed").
+INFEASIBILITY_TOLERANCE = 0.0
 
 #: backend name -> (module to import, pip package) for the install hint.
 REQUIREMENTS = {
@@ -114,9 +121,8 @@ class ProxQPBackend(QPBackend):
         settings.eps_rel = 0.0
         settings.max_iter = self.max_iter
         settings.verbose = False
-        # the cascade's QPs are feasible by construction: declare infeasibility only on a
-        # certificate far below the default threshold, which warm starts near degenerate
-        # optima can cross
+        # the cascade's QPs are feasible and strictly convex: no infeasibility certificate
+        # (INFEASIBILITY_TOLERANCE)
         settings.check_duality_gap = True  # else a warm start may stop at the previous optimum
         settings.eps_duality_gap_abs = self.eps_abs
         settings.eps_duality_gap_rel = 0.0

@@ -56,7 +56,6 @@ from taskqp.solvers.hqp.problem import (
     assemble,
     kkt_residuals,
     minimum_norm_rows,
-    shifted,
     slack_of,
     strictly_active,
 )
@@ -242,11 +241,10 @@ class HQP:
             slack = slack_of(rows.C, rows.lower, rows.upper, zeta)
             needs_qp = above.rank < nv and (rows.m or np.any(slack != 0.0))
             frozen_rows, frozen_variables = np.zeros(0, dtype=int), np.zeros(0, dtype=int)
-            if needs_qp:  # solved about the solution so far (problem.shifted)
-                origin = np.concatenate((zeta, slack))
-                qp = shifted(assemble(rows, above, zeta, self.regularization, bounds), origin)
+            if needs_qp:
+                qp = assemble(rows, above, zeta, self.regularization, bounds)
                 result = self._solve_level(rows, qp)
-                zeta = np.clip(zeta + result.x[:nv], -self.velocity_limits, self.velocity_limits)
+                zeta = np.clip(result.x[:nv], -self.velocity_limits, self.velocity_limits)
                 slack = slack_of(rows.C, rows.lower, rows.upper, zeta)
                 frozen_rows, frozen_variables = strictly_active(qp, result, nv)
                 statuses.append(result.status)
@@ -259,8 +257,8 @@ class HQP:
                 bounds[frozen_variables] = np.inf
         if above.rank < nv:  # the minimum-norm level
             rows = minimum_norm_rows(nv, len(levels))
-            result = self._solve_level(rows, shifted(assemble(rows, above, zeta, self.weights, bounds), zeta))
-            zeta = np.clip(zeta + result.x[:nv], -self.velocity_limits, self.velocity_limits)
+            result = self._solve_level(rows, assemble(rows, above, zeta, self.weights, bounds))
+            zeta = np.clip(result.x[:nv], -self.velocity_limits, self.velocity_limits)
             statuses.append(result.status)
             iterations.append(result.iterations)
         return zeta, {"status": statuses, "iterations": iterations, "damping": tuple(damping)}

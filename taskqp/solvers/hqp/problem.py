@@ -232,40 +232,6 @@ def assemble(
     )
 
 
-def shifted(qp: LevelQP, origin: np.ndarray) -> LevelQP:
-    """The same QP in the coordinates d = x - origin (its solution is x* - origin, its
-    multipliers the same).
-
-    The cascade shifts each level's QP to the solution of the levels above (with this level's
-    slacks at their least violation), a point of its feasible set: d = 0 is then feasible
-    exactly, b - A origin is zero, and a solver starting from 0 starts feasible. Without it
-    proxsuite declared feasible levels primal infeasible: with 12 equality rows on 13
-    variables the feasible set is a short segment of a line, whose points sit up to ~1 rad/s
-    from proxsuite's start at 0, and its augmented-Lagrangian iterates locked onto the wrong
-    velocity bounds (compare-solvers, seed 1, the attitude level; clarabel, daqp and osqp solve
-    the same QP to 1e-16).
-
-    Args:
-        qp: the level's QP in x.
-        origin: the point (n,) to shift to.
-
-    Returns:
-        The shifted :class:`LevelQP`.
-    """
-    Cx = qp.C @ origin
-    return LevelQP(
-        H=qp.H,
-        g=qp.g + qp.H @ origin,
-        A=qp.A,
-        b=qp.b - qp.A @ origin,
-        C=qp.C,
-        l=qp.l - Cx,
-        u=qp.u - Cx,
-        lb=qp.lb - origin,
-        ub=qp.ub - origin,
-    )
-
-
 __all__ = [
     "Constraints",
     "Evaluation",
@@ -277,7 +243,6 @@ __all__ = [
     "kkt_residuals",
     "minimum_norm_rows",
     "rate_bounds",
-    "shifted",
     "slack_of",
     "strictly_active",
 ]
