@@ -23,6 +23,12 @@ def is_joint_limit(task) -> bool:
     return type(task) is JointLimit
 
 
+def one_coordinate_joints(robot) -> bool:
+    """True when every joint of the arm has one coordinate (nq = nv on the arm; robots.arm makes
+    continuous joints so): the exact integration then moves q_i by exactly zeta_i dt."""
+    return robot.model.nq - robot.model.nv == (1 if robot.floating else 0)
+
+
 class JointLimitArrays:
     """``JointLimitArrays(tasks, robot)``: the tasks' joints, velocity columns, Jacobian rows
     and thresholds (absent sides +-inf); thresholds are re-read by :meth:`refresh` when a task's
@@ -76,4 +82,4 @@ class JointLimitArrays:
         return _UPPER if upper else _LOWER
 
 
-__all__ = ["JointLimitArrays", "is_joint_limit"]
+__all__ = ["JointLimitArrays", "is_joint_limit", "one_coordinate_joints"]

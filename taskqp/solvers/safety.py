@@ -27,7 +27,7 @@ import numpy as np
 
 from taskqp.errors import TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
-from taskqp.solvers.joint_limits import JointLimitArrays, is_joint_limit
+from taskqp.solvers.joint_limits import JointLimitArrays, is_joint_limit, one_coordinate_joints
 from tasks import SetBasedTask
 
 #: The band past a safety threshold a step may end in [task units: m or rad]. The QP backends
@@ -74,8 +74,7 @@ class OneStepSafety:
                 if isinstance(task, SetBasedTask)
             ]
             robot = self.robot
-            # 1-coordinate joints (nq = nv on the arm): the step moves q_i by exactly zeta_i dt
-            simple = robot.model.nq - robot.model.nv == (1 if robot.floating else 0)
+            simple = one_coordinate_joints(robot)  # the step moves q_i by exactly zeta_i dt
             joint = [k for k, t in enumerate(self._tasks) if simple and is_joint_limit(t)]
             self._joint_positions = np.array(joint, dtype=np.intp)
             self._joints = JointLimitArrays([self._tasks[k] for k in joint], robot) if joint else None

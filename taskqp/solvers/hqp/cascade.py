@@ -142,6 +142,7 @@ class HQP:
             raise TaskqpError(f"weights must be finite and > 0, got {w}")
         self.weights = w
         self.regularization = rho * w
+        self._damping = (float(np.sqrt(self.regularization.min())),)  # sqrt(rho), reported per level
         self.velocity_limits = velocity_bounds(self.robot, velocity_limits)
         self._native = DAQPHierarchy() if backend == "daqp-hierarchical" else None
         self._qp_backend = (
@@ -249,7 +250,7 @@ class HQP:
                 frozen_rows, frozen_variables = strictly_active(qp, result, nv)
                 statuses.append(result.status)
                 iterations.append(result.iterations)
-                damping.append(float(np.sqrt(self.regularization.min())))
+                damping.append(self._damping[0])
             above.add_equality(rows.A)
             above.add_inequality(rows.C, rows.lower, rows.upper, slack)  # rows as indexed in qp.C
             if frozen_rows.size or frozen_variables.size:
@@ -276,7 +277,7 @@ class HQP:
         return zeta, {
             "status": [status],
             "iterations": [iterations],
-            "damping": (float(np.sqrt(self.regularization.min())),),
+            "damping": self._damping,
         }
 
     # ------------------------------------------------------------------ public
@@ -298,7 +299,11 @@ class HQP:
             self._version = self.hierarchy.version
             if self._qp_backend is not None:
                 self._qp_backend.reset()
-        evaluation = self.evaluate(state, t)
+        evaluator = self._evaluator
+        if isinstance(evaluator, BindingRowsEvaluator):
+            evaluation, clear = evaluator.evaluate_rows(state, t, self.velocity_limits)
+        else:
+            evaluation, clear = evaluator.evaluate(state, t), False
         self._fallbacks = []
         solve = self._hierarchical if self._native is not None else self._cascade
         zeta, info = solve(evaluation.levels)
@@ -306,7 +311,10 @@ class HQP:
             raise SolverError(
                 f"HQP ({self.backend}) produced a non-finite solution; check the tasks' Jacobians and gains"
             )
-        safety = self._safety.check(state, zeta, self.dt) if self._safety is not None else None
+        # clear: every set-based task a joint limit no velocity within the limits takes past its
+        # safety threshold in one step (taskqp.solvers.hqp.rows), so the check would pass as is
+        checker = None if clear else self._safety
+        safety = checker.check(state, zeta, self.dt) if checker is not None else None
         if safety is not None:
             zeta = safety.zeta
         slacks, binding = self._set_based_outcome(evaluation, zeta)

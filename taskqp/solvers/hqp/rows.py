@@ -33,7 +33,7 @@ from taskqp.solvers.evaluation import (
     clik_reference,
     rate_bounds,
 )
-from taskqp.solvers.joint_limits import JointLimitArrays, is_joint_limit
+from taskqp.solvers.joint_limits import JointLimitArrays, is_joint_limit, one_coordinate_joints
 from tasks import SetBasedTask
 
 #: A set-based row is dropped only when it holds with this much to spare [task units/s] at
@@ -79,6 +79,7 @@ class BindingRowsEvaluator:
         self._none = np.zeros(0)
         self._errors_template: dict[str, float] = {}
         self._slacks_template: dict[str, float] = {}
+        self._joints_exact = one_coordinate_joints(self.robot)
 
     def zero_slacks(self) -> dict[str, float]:
         """{name: 0.0} for every enabled set-based task, in the hierarchy's order (the slacks of
@@ -114,6 +115,10 @@ class BindingRowsEvaluator:
         return self._levels
 
     def evaluate(self, state, t: float, limits: np.ndarray) -> Evaluation:
+        """:meth:`evaluate_rows`'s Evaluation alone."""
+        return self.evaluate_rows(state, t, limits)[0]
+
+    def evaluate_rows(self, state, t: float, limits: np.ndarray) -> tuple[Evaluation, bool]:
         """Evaluate every enabled task once; keep the set-based rows that can bind.
 
         Args:
@@ -123,7 +128,11 @@ class BindingRowsEvaluator:
 
         Returns:
             The :class:`~taskqp.solvers.evaluation.Evaluation` (``active`` and ``task_errors``
-            of every task; ``levels`` with the kept set-based rows, in order).
+            of every task; ``levels`` with the kept set-based rows, in order), and whether
+            every set-based task is a joint limit whose row was dropped (then no velocity within
+            the limits takes any of them past its safety threshold in one step of dt, exactly:
+            q_i moves by zeta_i dt, |zeta_i| <= b_i, and each is more than (b_i + PRUNE_MARGIN) dt
+            inside both its safety thresholds).
 
         Raises:
             SolverError: a Jacobian has the wrong shape, or a value, Jacobian or reference is
@@ -137,6 +146,7 @@ class BindingRowsEvaluator:
         crossed: list[tuple[int, int, str, str]] = []  # (level, position, name, side)
         checksum = 0.0
         finite_limits = np.isfinite(limits)
+        clear = self._joints_exact
         for level in plan:
             index = level.index
             if level.equality:
@@ -170,6 +180,7 @@ class BindingRowsEvaluator:
                 for k in np.flatnonzero((lows >= -reaches) | (highs <= reaches)):
                     kept.append((int(group.positions[k]), group.rows[k], float(lows[k]), float(highs[k])))
             for position, task in level.others:
+                clear = False
                 value = float(task.value(state)[0])
                 side, errors[task.name] = task.thresholds.classify(value)
                 if side is not None:
@@ -185,6 +196,7 @@ class BindingRowsEvaluator:
                 if lo >= -reach or hi <= reach:
                     kept.append((position, row, lo, hi))
             if kept:
+                clear = False
                 if len(kept) > 1 and group is not None and level.others:
                     kept.sort(key=lambda item: item[0])
                 names = level.set_names
@@ -208,7 +220,7 @@ class BindingRowsEvaluator:
         if len(crossed) > 1:
             crossed.sort(key=lambda item: (item[0], item[1]))
         active = tuple((name, side) for _, _, name, side in crossed)
-        return Evaluation(tuple(levels), errors, active, (), equality)
+        return Evaluation(tuple(levels), errors, active, (), equality), clear
 
 
 __all__ = ["PRUNE_MARGIN", "BindingRowsEvaluator"]

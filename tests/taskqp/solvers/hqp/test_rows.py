@@ -156,3 +156,33 @@ def test_solution_is_unchanged_by_dropping_rows(jaco2, uvms, backend):
             np.testing.assert_allclose(list(got.slacks.values()), list(want.slacks.values()), atol=tol)
             assert got.branch == want.branch and got.active == want.active
             assert got.task_errors == want.task_errors and got.admissible == want.admissible
+
+
+def test_clear_means_the_one_step_check_passes_for_every_velocity_within_the_limits(jaco2, uvms):
+    """When every set-based task is a joint limit with its row dropped (``clear``), HQP skips the
+    one-step safety check: on random states near and far from the limits, the check passes
+    as is (factor 1) for the velocity box's corners and random velocities within it; a
+    hierarchy with another set-based task (the altitude) is never clear."""
+    from taskqp.solvers.safety import OneStepSafety
+
+    rng = np.random.default_rng(5)
+    cleared = 0
+    cases = _cases(jaco2, uvms, rng, count=10) + [
+        (p.hierarchy, p.states[::4]) for p in bench_problems(steps=32)
+    ]
+    for hierarchy, states in cases:
+        robot = hierarchy.robot
+        b = velocity_bounds(robot)
+        lean = BindingRowsEvaluator(hierarchy, DT)
+        generic = any(not isinstance(t, tasks.JointLimit) for t in hierarchy.levels[0])
+        check = OneStepSafety(hierarchy)
+        for state in states:
+            _, clear = lean.evaluate_rows(state, 0.0, b)
+            assert not (clear and generic)
+            if not clear:
+                continue
+            cleared += 1
+            corners = rng.choice([-1.0, 1.0], size=(8, robot.nv)) * b
+            for zeta in np.vstack((corners, rng.uniform(-b, b, size=(8, robot.nv)))):
+                assert check.check(state, zeta, DT).factor == 1.0
+    assert cleared > 0
