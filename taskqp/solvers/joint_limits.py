@@ -1,17 +1,15 @@
 """Joint-limit tasks (:class:`tasks.JointLimit`, Eq. 4.31-4.32) of a solver as arrays.
 
 A joint limit's value is a joint coordinate q_i and its Jacobian the constant e_i^T, so a
-group of them is evaluated in one gather: values, the side crossed and the depth past safety
-with the formulas of :meth:`tasks.Thresholds.classify` (bitwise the same numbers).
+group of them is evaluated in one gather: values and depths past safety (bitwise the numbers
+of :meth:`tasks.Thresholds.classify`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from tasks import JointLimit, Side
-
-_UPPER, _LOWER = Side.UPPER.value, Side.LOWER.value
+from tasks import JointLimit
 
 
 def _threshold(value: float | None, absent: float) -> float:
@@ -62,24 +60,10 @@ class JointLimitArrays:
         """sigma = q_i of each task (a copy)."""
         return state.q[self.joints]
 
-    def classify(self, value: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`tasks.Thresholds.classify` of each value: (upper crossed, lower crossed,
-        depth past safety, 0 where no activation threshold is crossed)."""
-        upper = value >= self.upper_activation
-        lower = ~upper & (value <= self.lower_activation)
-        depth = np.maximum(np.maximum(value - self.upper_safety, self.lower_safety - value), 0.0)
-        depth[~(upper | lower)] = 0.0
-        return upper, lower, depth
-
     def depths(self, value: np.ndarray) -> np.ndarray:
-        """The depth past safety of :meth:`classify` alone: max(v - upper, lower - v, 0), which
-        is 0 wherever no activation threshold is crossed (they lie inside the safety ones)."""
+        """Each depth past safety, max(v - upper, lower - v, 0): Thresholds.classify's depth,
+        which is 0 wherever no activation threshold is crossed (they lie inside the safety ones)."""
         return np.maximum(np.maximum(value - self.upper_safety, self.lower_safety - value), 0.0)
-
-    @staticmethod
-    def side(upper: bool) -> str:
-        """The crossed side's name (Side.value) for an entry of :meth:`classify`."""
-        return _UPPER if upper else _LOWER
 
 
 __all__ = ["JointLimitArrays", "is_joint_limit", "one_coordinate_joints"]

@@ -33,8 +33,8 @@ from taskqp.solvers.evaluation import (
     clik_reference,
     rate_bounds,
 )
-from taskqp.solvers.joint_limits import JointLimitArrays, is_joint_limit, one_coordinate_joints
-from tasks import SetBasedTask
+from taskqp.solvers.joint_limits import is_joint_limit, one_coordinate_joints
+from tasks import JointLimit, SetBasedTask
 
 #: A set-based row is dropped only when it holds with this much to spare [task units/s] at
 #: every velocity within the limits (module doc); above the report's binding tolerance (1e-7),
@@ -42,12 +42,20 @@ from tasks import SetBasedTask
 PRUNE_MARGIN = 1e-6
 
 
-class _JointGroup(JointLimitArrays):
-    """The joint limits of one level, with their positions among its set-based tasks."""
+class _JointGroup:
+    """The joint limits of one level: per task (position among the level's set-based tasks,
+    task, joint, velocity column, Jacobian row e_i^T of Eq. 4.32), evaluated in plain Python
+    floats (a value is one joint coordinate), with the formulas of Thresholds.classify and
+    rate_bounds."""
 
-    def __init__(self, tasks: list[tuple[int, SetBasedTask]], robot) -> None:
-        super().__init__([task for _, task in tasks], robot)
-        self.positions = np.array([p for p, _ in tasks], dtype=np.intp)
+    def __init__(self, tasks: list[tuple[int, JointLimit]], robot) -> None:
+        offset = robot.nv - robot.n_joints
+        entries = []
+        for position, task in tasks:
+            row = np.zeros(robot.nv)
+            row[offset + task.joint] = 1.0
+            entries.append((position, task, task.joint, offset + task.joint, row))
+        self.entries = tuple(entries)
 
 
 @dataclass(frozen=True)
@@ -95,7 +103,9 @@ class BindingRowsEvaluator:
             for index, tasks in enumerate(self.hierarchy.enabled_levels()):
                 equality = tuple(t for t in tasks if not isinstance(t, SetBasedTask))
                 set_based = [t for t in tasks if isinstance(t, SetBasedTask)]
-                joint = [(p, t) for p, t in enumerate(set_based) if is_joint_limit(t)]
+                joint = [
+                    (p, t) for p, t in enumerate(set_based) if isinstance(t, JointLimit) and is_joint_limit(t)
+                ]
                 others = tuple((p, t) for p, t in enumerate(set_based) if not is_joint_limit(t))
                 levels.append(
                     _Level(
@@ -147,6 +157,7 @@ class BindingRowsEvaluator:
         checksum = 0.0
         finite_limits = np.isfinite(limits)
         clear = self._joints_exact
+        limits_list = None
         for level in plan:
             index = level.index
             if level.equality:
@@ -167,18 +178,20 @@ class BindingRowsEvaluator:
             kept: list[tuple[int, np.ndarray, float, float]] = []  # (position, row, lo, hi)
             group = level.joints
             if group is not None:
-                group.refresh()
-                values = group.values(state)
-                checksum += values.sum()
-                upper, lower, depth = group.classify(values)
-                errors.update(zip(group.names, depth.tolist()))
-                for k in np.flatnonzero(upper | lower):
-                    crossed.append((index, int(group.positions[k]), group.names[k], group.side(upper[k])))
-                lows = (group.lower_safety - values) / dt  # rate_bounds, row by row
-                highs = (group.upper_safety - values) / dt
-                reaches = limits[group.columns] + PRUNE_MARGIN
-                for k in np.flatnonzero((lows >= -reaches) | (highs <= reaches)):
-                    kept.append((int(group.positions[k]), group.rows[k], float(lows[k]), float(highs[k])))
+                values = state.q.tolist()
+                if limits_list is None:
+                    limits_list = limits.tolist()
+                for position, task, joint, column, row in group.entries:
+                    value = values[joint]
+                    checksum += value
+                    side, depth = task.thresholds.classify(value)
+                    if side is not None:
+                        errors[task.name] = depth
+                        crossed.append((index, position, task.name, side.value))
+                    lo, hi = rate_bounds(task, value, dt)
+                    reach = limits_list[column] + PRUNE_MARGIN
+                    if lo >= -reach or hi <= reach:
+                        kept.append((position, row, lo, hi))
             for position, task in level.others:
                 clear = False
                 value = float(task.value(state)[0])
