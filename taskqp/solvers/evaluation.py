@@ -118,6 +118,21 @@ def clik_reference(task: EqualityTask, state, t: float) -> tuple[np.ndarray, flo
     return desired_rate + task.gain * error, math.sqrt(error @ error)
 
 
+def stacked_equality(rows: list[np.ndarray], rates: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """A level's equality (A, r) from its tasks' Jacobians and references, in order.
+
+    Args:
+        rows: each task's Jacobian (dim, nv).
+        rates: each task's reference rate (dim,).
+
+    Returns:
+        (A, r): one task's arrays as they are, several stacked.
+    """
+    if len(rows) == 1:
+        return rows[0], rates[0]
+    return np.vstack(rows), np.concatenate(rates)
+
+
 def rate_bounds(task: SetBasedTask, value: float, dt: float) -> tuple[float, float]:
     """Bounds on J zeta keeping the next-step value within the safety thresholds.
 
@@ -245,10 +260,7 @@ class Evaluator:
                 A, r = empty, none
                 equality.append(None)
             else:
-                if len(eq_rows) == 1:
-                    A, r = eq_rows[0], eq_rates[0]
-                else:
-                    A, r = np.vstack(eq_rows), np.concatenate(eq_rates)
+                A, r = stacked_equality(eq_rows, eq_rates)
                 checksum += A.sum() + r.sum()
                 equality.append((A, r))
             if bounds and set_rows:
@@ -312,4 +324,5 @@ __all__ = [
     "clik_reference",
     "evaluate",
     "rate_bounds",
+    "stacked_equality",
 ]

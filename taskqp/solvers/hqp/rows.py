@@ -32,6 +32,7 @@ from taskqp.solvers.evaluation import (
     checked_jacobian,
     clik_reference,
     rate_bounds,
+    stacked_equality,
 )
 from taskqp.solvers.joint_limits import is_joint_limit, one_coordinate_joints
 from tasks import JointLimit, SetBasedTask
@@ -166,10 +167,7 @@ class BindingRowsEvaluator:
                     eq_rows.append(checked_jacobian(task, state, nv, index))
                     rate, errors[task.name] = clik_reference(task, state, t)
                     eq_rates.append(rate)
-                if len(eq_rows) == 1:
-                    A, r = eq_rows[0], eq_rates[0]
-                else:
-                    A, r = np.vstack(eq_rows), np.concatenate(eq_rates)
+                A, r = stacked_equality(eq_rows, eq_rates)
                 checksum += A.sum() + r.sum()
                 equality.append((A, r))
             else:
