@@ -39,7 +39,9 @@ from taskqp.solvers.damping.base import DampingStrategy, default_damping
 from taskqp.solvers.evaluation import ActiveRow, Evaluator
 from taskqp.solvers.report import STPIKReport
 from taskqp.solvers.safety import OneStepSafety
+from taskqp.solvers.stpik import kernels, tree_kernel
 from taskqp.solvers.stpik.levels import Block, LevelRecursion
+from taskqp.solvers.stpik.packed import pack
 from taskqp.solvers.stpik.saturation import SATURATIONS, over_limits, saturate_in_null_space, uniform_scale
 from taskqp.solvers.stpik.tree import (
     ADMISSIBILITY,
@@ -114,7 +116,6 @@ class STPIK:
         self.robot = hierarchy.robot
         nv = self.robot.nv
         self.search = search
-        self._search = search_exhaustive if search == "exhaustive" else search_fast
         strategies = _resolve_damping(damping)
         w = np.ones(nv) if weights is None else as_vector(weights, nv, "weights")
         if np.any(w <= 0):
@@ -128,6 +129,33 @@ class STPIK:
         self._recursion = LevelRecursion(strategies, nv, self.max_norm, self._limits_y)
         self._evaluator = Evaluator(hierarchy, set_based="activated")
         self._label = f"{self.name}-{self.search}"
+        # the compiled search + saturation (tree_kernel) when the level kernel is on; per
+        # number of levels its configuration, None when a level's damping is not covered
+        self._compiled_configs: dict[int, tree_kernel.CompiledConfig | None] = {}
+
+    def _compiled_config(self, n_levels: int) -> tree_kernel.CompiledConfig | None:
+        """The compiled step's configuration for ``n_levels`` levels, None for the Python path."""
+        if n_levels in self._compiled_configs:
+            return self._compiled_configs[n_levels]
+        config = None
+        if self._recursion.compiled:
+            try:
+                modes = [kernels.damping_mode(self._recursion.strategy(i)) for i in range(n_levels)]
+            except TaskqpError:  # a per-level list too short: the Python path raises it
+                modes = [None]
+            if all(mode is not None for mode in modes):
+                config = tree_kernel.make_config(
+                    modes,
+                    self._limits_y,
+                    self._inverse_limits,
+                    self._w_inv_sqrt,
+                    self._weighted,
+                    self.admissibility,
+                    self.search,
+                    self.saturation,
+                )
+        self._compiled_configs[n_levels] = config
+        return config
 
     def _weigh(self, evaluation) -> tuple[Sequence[Block], Sequence[ActiveRow]]:
         """The equality blocks per level and the active rows, in y coordinates (Eq. 2.41)."""
@@ -157,27 +185,29 @@ class STPIK:
         start = time.perf_counter()
         evaluation = self._evaluator.evaluate(state, t)
         equality, active = self._weigh(evaluation)
-        if active:
-            tree = ActivationTree(self._recursion, equality, active, self.admissibility)
-            flags, node, evaluated, admissible = self._search(tree)
+        config = self._compiled_config(len(equality))
+        if config is not None and tree_kernel.covers(len(equality), len(active), config):
+            result = tree_kernel.solve_packed(pack(equality, active, self.robot.nv), config)
+            if not result.finite:
+                raise SolverError(_NOT_FINITE)
+            flags, damping, evaluated, admissible = (
+                result.flags,
+                result.damping,
+                result.evaluated,
+                result.admissible,
+            )
+            zeta, held, scale = result.zeta, result.held, result.scale
         else:
-            flags, node, evaluated, admissible = (), self._recursion.solve(equality), 1, True
-        zeta = node.y * self._w_inv_sqrt if self._weighted else node.y.copy()
-        if not math.isfinite(zeta.sum()):
-            raise SolverError("STPIK produced a non-finite solution; check the tasks' Jacobians and gains")
-        held: tuple[int, ...] = ()
-        if self.saturation == "null-space" and over_limits(zeta, self._inverse_limits):
-            zeta, held = saturate_in_null_space(
+            flags, damping, evaluated, admissible, zeta, held, scale = search_and_saturate(
                 self._recursion,
                 equality,
                 active,
-                flags,
-                zeta,
-                self._inverse_limits,
-                self._w_inv_sqrt if self._weighted else None,
-                self.admissibility,
+                search=self.search,
+                admissibility=self.admissibility,
+                saturation=self.saturation,
+                inverse_limits=self._inverse_limits,
+                w_inv_sqrt=self._w_inv_sqrt if self._weighted else None,
             )
-        zeta, scale = uniform_scale(zeta, self._inverse_limits)
         at_limit = tuple(np.flatnonzero(np.abs(zeta) * self._inverse_limits >= 1.0 - 1e-9).tolist())
         step = self.dt if dt is None else dt
         factor = 1.0
@@ -193,7 +223,7 @@ class STPIK:
             branches_evaluated=evaluated,
             admissible=admissible,
             task_errors=evaluation.task_errors,
-            damping=node.damping,
+            damping=damping,
             scale=scale,
             time_s=time.perf_counter() - start,
             held_at_limit=held,
@@ -201,6 +231,60 @@ class STPIK:
             safety_factor=factor,
             safety_deepened=deepened,
         )
+
+
+def search_and_saturate(
+    recursion: LevelRecursion,
+    equality: Sequence[Block],
+    active: Sequence[ActiveRow],
+    *,
+    search: str,
+    admissibility: str,
+    saturation: str,
+    inverse_limits: np.ndarray,
+    w_inv_sqrt: np.ndarray | None,
+) -> tuple:
+    """The Python path of a step after the evaluation (the reference of
+    :func:`taskqp.solvers.stpik.tree_kernel.solve_packed`): the activation-tree search, then the
+    velocity limits.
+
+    Args:
+        recursion: the level recursion (its ``limits_y``: the limits in y coordinates).
+        equality: per level, the equality (rows, rates) or None (y coordinates).
+        active: the active set-based rows (y coordinates).
+        search: "fast" or "exhaustive".
+        admissibility: "barrier" or "thesis".
+        saturation: "null-space" or "scale".
+        inverse_limits: 1/b (nv,) [s/m, s/rad], 0 where unbounded.
+        w_inv_sqrt: W^(-1/2) (nv,), or None when unweighted.
+
+    Returns:
+        (flags, damping per level solved, branches evaluated, admissible, zeta (nv,), held
+        components, uniform scale).
+
+    Raises:
+        SolverError: the branch's solution is not finite.
+    """
+    if active:
+        tree = ActivationTree(recursion, equality, active, admissibility)
+        flags, node, evaluated, admissible = (search_exhaustive if search == "exhaustive" else search_fast)(
+            tree
+        )
+    else:
+        flags, node, evaluated, admissible = (), recursion.solve(equality), 1, True
+    zeta = node.y * w_inv_sqrt if w_inv_sqrt is not None else node.y.copy()
+    if not math.isfinite(zeta.sum()):
+        raise SolverError(_NOT_FINITE)
+    held: tuple[int, ...] = ()
+    if saturation == "null-space" and over_limits(zeta, inverse_limits):
+        zeta, held = saturate_in_null_space(
+            recursion, equality, active, flags, zeta, inverse_limits, w_inv_sqrt, admissibility
+        )
+    zeta, scale = uniform_scale(zeta, inverse_limits)
+    return flags, node.damping, evaluated, admissible, zeta, held, scale
+
+
+_NOT_FINITE = "STPIK produced a non-finite solution; check the tasks' Jacobians and gains"
 
 
 def _resolve_damping(damping) -> DampingStrategy | list[DampingStrategy]:
@@ -224,4 +308,11 @@ def _resolve_damping(damping) -> DampingStrategy | list[DampingStrategy]:
     return resolved
 
 
-__all__ = ["FAST_ENUMERATION_LIMIT", "NORM_TIE_TOLERANCE", "SEARCHES", "STPIK", "THESIS_OPTIONS"]
+__all__ = [
+    "FAST_ENUMERATION_LIMIT",
+    "NORM_TIE_TOLERANCE",
+    "SEARCHES",
+    "STPIK",
+    "THESIS_OPTIONS",
+    "search_and_saturate",
+]

@@ -1,0 +1,816 @@
+"""The compiled STPIK step after the task evaluation (numba): the activation-tree search of
+Algorithm 1 (thesis §4.1) and the velocity-limit saturation, one call per step.
+
+The same algorithm as the Python reference, operation for operation: the tree and its
+searches (:mod:`taskqp.solvers.stpik.tree`: the exhaustive tree, the fast search with the
+eligible-subset enumeration / greedy grow-prune of the thesis rule and the by-count search of
+the barrier rule, both admissibility rules, ``better``), the null-space saturation with its
+acceptance rule ``no_further_out`` and the uniform scaling
+(:mod:`taskqp.solvers.stpik.saturation`), every level through the compiled level kernel
+(:mod:`taskqp.solvers.stpik.kernels`, Eq. 2.48 / 4.8). It reads one step in the packed format
+(:class:`taskqp.solvers.stpik.packed.PackedStep`) and a :class:`CompiledConfig`.
+
+Differences in the bookkeeping only: flags are bits of an int64 (at most :data:`MAX_ACTIVE`
+active tasks), and the tree remembers the nodes of the last branch computed (a stack of one
+node per level) instead of every prefix: branches visited in the searches' order share the
+levels of their common prefix with the previous one; the nodes are the same either way.
+
+Covered: the damping strategies :func:`kernels.damping_mode` maps (none, constant,
+singular-region), every search, rule and saturation. :func:`covers` says whether a
+configuration is; STPIK runs the Python path otherwise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from taskqp.solvers.damping.base import RANK_TOLERANCE
+from taskqp.solvers.stpik import kernels
+from taskqp.solvers.stpik.packed import UPPER, PackedStep
+from taskqp.solvers.stpik.tree import (
+    FAST_ENUMERATION_LIMIT,
+    NORM_TIE_TOLERANCE,
+    RATE_FLOOR,
+    RATE_TOLERANCE,
+)
+
+#: Flags are the bits of an int64: more active tasks than this run the Python path.
+MAX_ACTIVE = 62
+#: Codes of the configuration's choices.
+RULE_THESIS, RULE_BARRIER = 0, 1
+SEARCH_FAST, SEARCH_EXHAUSTIVE = 0, 1
+SATURATION_SCALE, SATURATION_NULL_SPACE = 0, 1
+#: ``status``: the branch's solution is finite / not finite (STPIK raises SolverError).
+STATUS_OK, STATUS_NOT_FINITE = 0, 1
+_RULES = {"thesis": RULE_THESIS, "barrier": RULE_BARRIER}
+_SEARCHES = {"fast": SEARCH_FAST, "exhaustive": SEARCH_EXHAUSTIVE}
+_SATURATIONS = {"scale": SATURATION_SCALE, "null-space": SATURATION_NULL_SPACE}
+
+
+@dataclass(frozen=True, slots=True)
+class CompiledConfig:
+    """What the compiled step needs besides the packed rows.
+
+    ``modes`` (L, 3): per level the damping (mode, p1, p2) of :func:`kernels.damping_mode`;
+    ``limits_y`` (nv,): the velocity limits in y coordinates; ``inverse_limits`` (nv,): 1/b in
+    zeta coordinates [s/m, s/rad] (0 where unbounded); ``w_inv_sqrt`` (nv,): W^(-1/2) of
+    Eq. (2.41) and ``weighted`` whether it is used; ``admissibility``, ``search``,
+    ``saturation``: the STPIK options (names as STPIK takes them). ``max_norm`` is not needed:
+    no covered damping strategy reads it.
+    """
+
+    modes: np.ndarray
+    limits_y: np.ndarray
+    inverse_limits: np.ndarray
+    w_inv_sqrt: np.ndarray
+    weighted: bool
+    admissibility: str
+    search: str
+    saturation: str
+
+
+@dataclass(frozen=True, slots=True)
+class CompiledResult:
+    """One step's outcome: ``zeta`` (nv,) [m/s, rad/s] saturated and scaled; ``y`` (nv,) the
+    chosen branch's unsaturated solution (weighted coordinates); ``flags`` on/off per active
+    task; ``evaluated`` branches; ``admissible``; ``damping`` lambda per level solved on the
+    branch (as ``Node.damping``); ``held`` the components held at their limits; ``scale`` the
+    uniform factor; ``finite`` whether the branch's solution was finite."""
+
+    zeta: np.ndarray
+    y: np.ndarray
+    flags: tuple[bool, ...]
+    evaluated: int
+    admissible: bool
+    damping: tuple[float, ...]
+    held: tuple[int, ...]
+    scale: float
+    finite: bool
+
+
+def make_config(
+    modes,
+    limits_y,
+    inverse_limits,
+    w_inv_sqrt,
+    weighted: bool,
+    admissibility: str,
+    search: str,
+    saturation: str,
+) -> CompiledConfig:
+    """A :class:`CompiledConfig` with its arrays as the kernel reads them (float64, contiguous).
+
+    Args:
+        modes: per level (mode, p1, p2) (sequence of L triples).
+        limits_y: velocity limits in y coordinates (nv,).
+        inverse_limits: 1/b (nv,), 0 where unbounded.
+        w_inv_sqrt: W^(-1/2) diagonal (nv,).
+        weighted: whether ``w_inv_sqrt`` applies.
+        admissibility: "barrier" or "thesis".
+        search: "fast" or "exhaustive".
+        saturation: "null-space" or "scale".
+
+    Returns:
+        The configuration.
+    """
+    return CompiledConfig(
+        np.ascontiguousarray(np.array(modes, dtype=float).reshape(-1, 3)),
+        np.ascontiguousarray(limits_y, dtype=float),
+        np.ascontiguousarray(inverse_limits, dtype=float),
+        np.ascontiguousarray(w_inv_sqrt, dtype=float),
+        bool(weighted),
+        admissibility,
+        search,
+        saturation,
+    )
+
+
+def covers(n_levels: int, n_active: int, config: CompiledConfig) -> bool:
+    """Whether the compiled step handles a step of this shape under ``config``.
+
+    Args:
+        n_levels: the step's number of levels.
+        n_active: its number of active set-based tasks.
+        config: the configuration.
+
+    Returns:
+        True when numba is available, ``config.modes`` has a mode per level and
+        ``n_active <= MAX_ACTIVE``.
+    """
+    return kernels.available() and config.modes.shape[0] >= n_levels and n_active <= MAX_ACTIVE
+
+
+def solve_packed(step: PackedStep, config: CompiledConfig) -> CompiledResult:
+    """The activation-tree search and the saturation of one step, compiled (module doc).
+
+    Args:
+        step: the packed rows (weighted coordinates).
+        config: the configuration (:func:`make_config`); :func:`covers` must hold.
+
+    Returns:
+        The :class:`CompiledResult`.
+    """
+    nv = config.limits_y.shape[0]
+    j = step.rows.shape[0]
+    zeta, y, mask, evaluated, admissible, damping, n_damping, held, scale, status = _solve_step(
+        np.ascontiguousarray(step.A, dtype=float).reshape(-1, nv),
+        np.ascontiguousarray(step.r, dtype=float),
+        np.ascontiguousarray(step.eq_start, dtype=np.int64),
+        np.ascontiguousarray(step.rows, dtype=float).reshape(j, nv),
+        np.ascontiguousarray(step.rates, dtype=float),
+        np.ascontiguousarray(step.levels, dtype=np.int64),
+        np.ascontiguousarray(step.sides, dtype=np.int64),
+        config.modes,
+        config.limits_y,
+        config.inverse_limits,
+        config.w_inv_sqrt,
+        config.weighted,
+        _RULES[config.admissibility],
+        _SEARCHES[config.search],
+        _SATURATIONS[config.saturation],
+    )
+    return CompiledResult(
+        zeta=zeta,
+        y=y,
+        flags=tuple(bool((int(mask) >> k) & 1) for k in range(j)),
+        evaluated=int(evaluated),
+        admissible=bool(admissible),
+        damping=tuple(damping[:n_damping].tolist()),
+        held=tuple(held.tolist()),
+        scale=float(scale),
+        finite=int(status) == STATUS_OK,
+    )
+
+
+# --- the compiled functions (plain Python below, compiled when numba imports) ---------------
+
+
+def _popcount(mask):
+    count = 0
+    while mask:
+        mask &= mask - 1
+        count += 1
+    return count
+
+
+def _better(norm, on, best_norm, best_on, has_best, rule, tie):
+    """``tree.better`` on (norm, tasks on) against the best so far."""
+    if not has_best:
+        return True
+    if rule == 1 and on != best_on:  # RULE_BARRIER: fewer kept on first
+        return on < best_on
+    scale = max(norm, best_norm, 1e-12)
+    if abs(norm - best_norm) <= tie * scale:
+        return on < best_on
+    return norm > best_norm
+
+
+def _comb(n, k):
+    result = 1
+    for i in range(k):
+        result = result * (n - i) // (i + 1)
+    return result
+
+
+def _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv):
+    """Level ``level``'s stacked rows and rates for the branch ``mask`` (equality rows first,
+    then the kept-on set-based rows in index order); m = 0 when the level has none."""
+    lo, hi = eq_start[level], eq_start[level + 1]
+    m = hi - lo
+    for k in range(act_start[level], act_start[level + 1]):
+        if (mask >> k) & 1:
+            m += 1
+    J = np.empty((m, nv))
+    v = np.empty(m)
+    i = 0
+    for e in range(lo, hi):
+        J[i, :] = A[e]
+        v[i] = r[e]
+        i += 1
+    for k in range(act_start[level], act_start[level + 1]):
+        if (mask >> k) & 1:
+            J[i, :] = rows[k]
+            v[i] = rates[k]
+            i += 1
+    return J, v, m
+
+
+def _tree_leaf(mask, tree, problem):
+    """Compute the branch ``mask``'s nodes below the prefix it shares with the last branch;
+    ``tree`` = (node y, N, has N, damping, damping count, [cached mask, levels valid]),
+    ``problem`` = (A, r, eq_start, rows, rates, act_start, modes, last, tolerances).
+    Returns the leaf's node index (L)."""
+    node_y, node_N, node_has, node_damp, node_nd, state = tree
+    A, r, eq_start, rows, rates, act_start, modes, last, tolerances = problem
+    rank_tol, condition, margin = tolerances
+    n_levels = eq_start.shape[0] - 1
+    nv = node_y.shape[1]
+    valid = state[1]
+    if valid > 0:
+        diff = mask ^ state[0]
+        if diff != 0:
+            low = 0
+            while not (diff >> low) & 1:
+                low += 1
+            keep = 0  # level l is valid while none of its prefix's flags (indices < act_start[l+1]) changed
+            while keep < valid and act_start[keep + 1] <= low:
+                keep += 1
+            valid = keep
+    for level in range(valid, n_levels):
+        J, v, m = _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv)
+        nd = node_nd[level]
+        node_damp[level + 1, :] = node_damp[level]
+        if m == 0:  # nothing at this level: the node above
+            node_y[level + 1, :] = node_y[level]
+            node_N[level + 1, :, :] = node_N[level]
+            node_has[level + 1] = node_has[level]
+            node_nd[level + 1] = nd
+            continue
+        need = level < last
+        y_k, N_k, lam, path = kernels._level_step(
+            J,
+            v,
+            node_y[level],
+            node_N[level],
+            node_has[level],
+            int(modes[level, 0]),
+            modes[level, 1],
+            modes[level, 2],
+            need,
+            rank_tol,
+            condition,
+            margin,
+        )
+        node_damp[level + 1, nd] = 0.0 if path == 0 else lam
+        node_nd[level + 1] = nd + 1
+        if path == 0 or not need:
+            node_N[level + 1, :, :] = node_N[level]
+            node_has[level + 1] = node_has[level]
+        else:
+            node_N[level + 1, :, :] = N_k
+            node_has[level + 1] = True
+        if path == 0:
+            node_y[level + 1, :] = node_y[level]
+        else:
+            node_y[level + 1, :] = y_k
+    state[0] = mask
+    state[1] = n_levels
+    return n_levels
+
+
+def _new_memo(nv, width, n_levels, act_start):
+    """The fast search's tree memo (``ActivationTree._memo``): node storage (lists: y, N,
+    has N, damping, damping count), the table (level, prefix of flags) -> node, and per level
+    the bits of its prefix. Node 0 is the root."""
+    N0 = np.zeros((nv, nv))
+    for c in range(nv):
+        N0[c, c] = 1.0
+    table = dict()
+    table[(np.int64(-1), np.int64(0))] = 0
+    prefix = np.zeros(n_levels, dtype=np.int64)
+    for level in range(n_levels):
+        prefix[level] = (np.int64(1) << act_start[level + 1]) - 1
+    return [np.zeros(nv)], [N0], [False], [np.zeros(width)], [0], table, prefix
+
+
+def _memo_leaf(mask, memo, problem):
+    """``ActivationTree.leaf``: the deepest remembered node of the branch's prefix of choices is
+    reused, the levels below are computed and remembered. Returns the leaf's node index."""
+    ys, Ns, has, damps, nds, table, prefix = memo
+    A, r, eq_start, rows, rates, act_start, modes, last, tolerances = problem
+    rank_tol, condition, margin = tolerances
+    n_levels = eq_start.shape[0] - 1
+    nv = rows.shape[1] if rows.shape[0] > 0 else A.shape[1]
+    start, node = 0, 0
+    for level in range(n_levels - 1, -1, -1):
+        key = (np.int64(level), mask & prefix[level])
+        if key in table:
+            start, node = level + 1, table[key]
+            break
+    for level in range(start, n_levels):
+        J, v, m = _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv)
+        if m > 0:
+            need = level < last
+            y_k, N_k, lam, path = kernels._level_step(
+                J,
+                v,
+                ys[node],
+                Ns[node],
+                has[node],
+                int(modes[level, 0]),
+                modes[level, 1],
+                modes[level, 2],
+                need,
+                rank_tol,
+                condition,
+                margin,
+            )
+            damping = damps[node].copy()
+            nd = nds[node]
+            damping[nd] = 0.0 if path == 0 else lam
+            if path == 0:
+                ys.append(ys[node])
+                Ns.append(Ns[node])
+                has.append(has[node])
+            else:
+                ys.append(y_k)
+                Ns.append(N_k if need else Ns[node])
+                has.append(True if need else has[node])
+            damps.append(damping)
+            nds.append(nd + 1)
+            node = len(ys) - 1
+        table[(np.int64(level), mask & prefix[level])] = node
+    return node
+
+
+def _check(y, judge):
+    """Algorithm 1 on every active task (``tree.admissibility_check``): the pushed-out bits.
+    ``judge`` = (rows, outward, allowance, row norms, rule)."""
+    rows, outward, allowance, row_norms, rule = judge
+    pushed = np.int64(0)
+    y_norm = np.sqrt(np.dot(y, y))
+    for k in range(rows.shape[0]):
+        rate = outward[k] * np.dot(rows[k], y)
+        if rule == 0:  # RULE_THESIS
+            out = rate > 0.0
+        else:
+            tolerance = _RATE_TOLERANCE * (row_norms[k] * y_norm + allowance[k]) + _RATE_FLOOR
+            out = rate > allowance[k] + tolerance
+        if out:
+            pushed |= np.int64(1) << k
+    return pushed
+
+
+def _visit(mask, memo, problem, judge, seen):
+    """``_Visits.__call__``: the index of branch ``mask`` among the visited ones, computing
+    and judging it the first time. ``seen`` = (masks, admissible, norms, pushed-out bits,
+    solutions, damping, damping counts, [count])."""
+    seen_mask, seen_ok, seen_norm, seen_pushed, seen_y, seen_damp, seen_nd, count = seen
+    n = count[0]
+    for i in range(n):
+        if seen_mask[i] == mask:
+            return i
+    leaf = _memo_leaf(mask, memo, problem)
+    y = memo[0][leaf]
+    pushed = _check(y, judge)
+    seen_mask[n] = mask
+    seen_pushed[n] = pushed
+    seen_ok[n] = pushed == 0
+    seen_norm[n] = np.sqrt(np.dot(y, y))
+    seen_y[n, :] = y
+    seen_damp[n, :] = memo[3][leaf]
+    seen_nd[n] = memo[4][leaf]
+    count[0] = n + 1
+    return n
+
+
+def _beats(i, best, seen, rule):
+    """Whether visit ``i`` is better than visit ``best`` (``tree.better``; both admissible)."""
+    return _better(
+        seen[2][i], _popcount(seen[0][i]), seen[2][best], _popcount(seen[0][best]), True, rule, _TIE
+    )
+
+
+def _consider(i, best, seen, rule):
+    """``best_of`` one candidate: visit ``i`` if admissible and better than ``best`` (-1: none)."""
+    if not seen[1][i]:
+        return best
+    if best < 0 or _beats(i, best, seen, rule):
+        return i
+    return best
+
+
+def _grow_and_prune(start, allowed, memo, problem, judge, seen):
+    """``tree._grow_and_prune``: the index of the branch reached, -1 when growing fails."""
+    rule = judge[4]
+    j = judge[0].shape[0]
+    flags = start
+    i = _visit(flags, memo, problem, judge, seen)
+    while not seen[1][i]:
+        grow = seen[3][i] & allowed & ~flags
+        if grow == 0:
+            return -1
+        flags |= grow
+        i = _visit(flags, memo, problem, judge, seen)
+    current = i
+    while True:
+        best = -1
+        for k in range(j):
+            if not (flags >> k) & 1:
+                continue
+            t = _visit(flags & ~(np.int64(1) << k), memo, problem, judge, seen)
+            if not seen[1][t] or not _beats(t, current, seen, rule):
+                continue
+            if best < 0 or _beats(t, best, seen, rule):
+                best = t
+        if best < 0:
+            return current
+        current = best
+        flags = seen[0][best]
+
+
+def _search_exhaustive(tree, problem, judge):
+    """All 2^j leaves in ``itertools.product`` order (flags[0] the slowest): (best leaf's
+    mask, y, damping, damping count, found)."""
+    rule = judge[4]
+    j = judge[0].shape[0]
+    nv = tree[0].shape[1]
+    has_best = False
+    best_norm = 0.0
+    best_on = 0
+    best_mask = np.int64(0)
+    best_y = np.zeros(nv)
+    best_damp = np.zeros(tree[3].shape[1])
+    best_nd = 0
+    for c in range(np.int64(1) << j):
+        mask = np.int64(0)
+        for k in range(j):
+            if (c >> (j - 1 - k)) & 1:
+                mask |= np.int64(1) << k
+        leaf = _tree_leaf(mask, tree, problem)
+        y = tree[0][leaf]
+        if _check(y, judge) != 0:
+            continue
+        norm = np.sqrt(np.dot(y, y))
+        on = _popcount(mask)
+        if _better(norm, on, best_norm, best_on, has_best, rule, _TIE):
+            has_best, best_norm, best_on, best_mask = True, norm, on, mask
+            best_y[:] = y
+            best_damp[:] = tree[3][leaf]
+            best_nd = tree[4][leaf]
+    return best_mask, best_y, best_damp, best_nd, has_best
+
+
+def _search_by_count(memo, problem, judge, seen):
+    """``tree._search_by_count`` (barrier rule): the found visit's index or -1."""
+    rule = judge[4]
+    j = judge[0].shape[0]
+    all_on = (np.int64(1) << j) - 1
+    budget = 2 ** (FAST_ENUMERATION_LIMIT + 2)
+    index = np.zeros(max(j, 1), dtype=np.int64)
+    found = -1
+    for kept in range(j + 1):
+        if seen[7][0] + _comb(j, kept) > budget:
+            return _grow_and_prune(np.int64(0), all_on, memo, problem, judge, seen)
+        for t in range(kept):  # itertools.combinations(range(j), kept), lexicographic
+            index[t] = t
+        while True:
+            mask = np.int64(0)
+            for t in range(kept):
+                mask |= np.int64(1) << index[t]
+            found = _consider(_visit(mask, memo, problem, judge, seen), found, seen, rule)
+            t = kept - 1
+            while t >= 0 and index[t] == j - kept + t:
+                t -= 1
+            if t < 0:
+                break
+            index[t] += 1
+            for u in range(t + 1, kept):
+                index[u] = index[u - 1] + 1
+        if found >= 0:
+            return found
+    return found
+
+
+def _search_eligible(memo, problem, judge, seen, rates, sides):
+    """``tree.search_fast`` under the thesis rule: the found visit's index or -1."""
+    rule = judge[4]
+    j = judge[0].shape[0]
+    all_on = (np.int64(1) << j) - 1
+    eligible = np.zeros(max(j, 1), dtype=np.int64)
+    n_eligible = 0
+    eligible_mask = np.int64(0)
+    for k in range(j):  # SetBasedTask.pushes_inside(side, rate)
+        inside = rates[k] <= 0.0 if sides[k] == _UPPER else rates[k] >= 0.0
+        if inside:
+            eligible[n_eligible] = k
+            n_eligible += 1
+            eligible_mask |= np.int64(1) << k
+    found = -1
+    if n_eligible <= FAST_ENUMERATION_LIMIT:
+        for c in range(1 << n_eligible):  # itertools.product over the eligible tasks
+            mask = np.int64(0)
+            for t in range(n_eligible):
+                if (c >> (n_eligible - 1 - t)) & 1:
+                    mask |= np.int64(1) << eligible[t]
+            found = _consider(_visit(mask, memo, problem, judge, seen), found, seen, rule)
+    else:  # greedy from none on and from all eligible on (or its best neighbour)
+        starts = np.zeros(2, dtype=np.int64)
+        n_starts = 1
+        i_all = _visit(eligible_mask, memo, problem, judge, seen)
+        if seen[1][i_all]:
+            starts[1] = eligible_mask
+            n_starts = 2
+        else:
+            neighbour = -1
+            for t in range(n_eligible):
+                trial = eligible_mask & ~(np.int64(1) << eligible[t])
+                neighbour = _consider(_visit(trial, memo, problem, judge, seen), neighbour, seen, rule)
+            if neighbour >= 0:
+                starts[1] = seen[0][neighbour]
+                n_starts = 2
+        results = np.full(2, -1, dtype=np.int64)
+        for s in range(n_starts):
+            results[s] = _grow_and_prune(starts[s], eligible_mask, memo, problem, judge, seen)
+        for s in range(n_starts):
+            if results[s] >= 0:
+                found = _consider(results[s], found, seen, rule)
+    if found < 0:
+        found = _grow_and_prune(np.int64(0), all_on, memo, problem, judge, seen)
+    return found
+
+
+def _solve_step(
+    A,
+    r,
+    eq_start,
+    rows,
+    rates,
+    levels,
+    sides,
+    modes,
+    limits_y,
+    inverse_limits,
+    w_inv_sqrt,
+    weighted,
+    rule,
+    search,
+    saturation,
+):
+    """The search, then the saturation (module doc). Returns (zeta, y, flags mask, evaluated,
+    admissible, damping, damping count, held components, scale, status)."""
+    nv = limits_y.shape[0]
+    j = rows.shape[0]
+    n_levels = eq_start.shape[0] - 1
+    act_start = np.zeros(n_levels + 1, dtype=np.int64)
+    for k in range(j):
+        act_start[levels[k] + 1] += 1
+    for level in range(n_levels):
+        act_start[level + 1] += act_start[level]
+    last = -1
+    for level in range(n_levels):
+        if eq_start[level + 1] > eq_start[level] or act_start[level + 1] > act_start[level]:
+            last = level
+    outward = np.empty(j)
+    allowance = np.empty(j)
+    row_norms = np.empty(j)
+    for k in range(j):
+        outward[k] = 1.0 if sides[k] == _UPPER else -1.0
+        allowance[k] = max(outward[k] * rates[k], 0.0)
+        row_norms[k] = np.sqrt(np.dot(rows[k], rows[k]))
+    width = max(n_levels, 1)
+    node_N = np.zeros((n_levels + 1, nv, nv))  # the last branch's node per level (0 = the root)
+    for c in range(nv):
+        node_N[0, c, c] = 1.0
+    tree = (
+        np.zeros((n_levels + 1, nv)),
+        node_N,
+        np.zeros(n_levels + 1, dtype=np.bool_),
+        np.zeros((n_levels + 1, width)),
+        np.zeros(n_levels + 1, dtype=np.int64),
+        np.zeros(2, dtype=np.int64),
+    )
+    problem = (A, r, eq_start, rows, rates, act_start, modes, last, (_RANK_TOLERANCE, _CONDITION, _MARGIN))
+    judge = (rows, outward, allowance, row_norms, rule)
+    everything = (np.int64(1) << j) - 1
+    found = True
+    if search == 1:  # SEARCH_EXHAUSTIVE
+        mask, y, damping, n_damping, found = _search_exhaustive(tree, problem, judge)
+        evaluated = np.int64(1) << j
+    else:
+        capacity = 4 * (j + 1) * (j + 1) + 2 ** (FAST_ENUMERATION_LIMIT + 2) + 64
+        if j < 20:
+            capacity = min(capacity, 2**j + 1)
+        seen = (
+            np.zeros(capacity, dtype=np.int64),
+            np.zeros(capacity, dtype=np.bool_),
+            np.zeros(capacity),
+            np.zeros(capacity, dtype=np.int64),
+            np.zeros((capacity, nv)),
+            np.zeros((capacity, width)),
+            np.zeros(capacity, dtype=np.int64),
+            np.zeros(1, dtype=np.int64),
+        )
+        memo = _new_memo(nv, width, n_levels, act_start)
+        if rule == 1:
+            index = _search_by_count(memo, problem, judge, seen)
+        else:
+            index = _search_eligible(memo, problem, judge, seen, rates, sides)
+        evaluated = seen[7][0]
+        if index >= 0:
+            mask, y, damping, n_damping = (
+                seen[0][index],
+                seen[4][index].copy(),
+                seen[5][index],
+                seen[6][index],
+            )
+        else:
+            found = False
+            for i in range(seen[7][0]):
+                if seen[0][i] == everything:
+                    evaluated -= 1
+            evaluated += 1
+            mask, y, damping, n_damping = everything, seen[4][0].copy(), seen[5][0], seen[6][0]
+    admissible = found
+    if not found:  # no admissible branch: all on
+        leaf = _tree_leaf(everything, tree, problem)
+        mask, y, damping, n_damping = everything, tree[0][leaf].copy(), tree[3][leaf].copy(), tree[4][leaf]
+    # the saturation (saturation.py), in zeta coordinates as the Python path computes it
+    zeta = y * w_inv_sqrt if weighted else y.copy()
+    held = np.zeros(0, dtype=np.int64)
+    if not np.isfinite(zeta.sum()):
+        return zeta, y, mask, evaluated, admissible, damping, n_damping, held, 1.0, 1
+    worst = 0.0
+    for c in range(nv):
+        worst = max(worst, abs(zeta[c]) * inverse_limits[c])
+    if saturation == 1 and worst > 1.0:
+        zeta, held = _saturate_in_null_space(
+            problem, mask, zeta, limits_y, inverse_limits, w_inv_sqrt, weighted, judge
+        )
+    ratio = 0.0
+    for c in range(nv):
+        ratio = max(ratio, abs(zeta[c]) * inverse_limits[c])
+    scale = 1.0 if ratio <= 1.0 else 1.0 / ratio
+    if scale < 1.0:
+        zeta = zeta * scale
+    return zeta, y, mask, evaluated, admissible, damping, n_damping, held, scale, 0
+
+
+def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv_sqrt, weighted, judge):
+    """``saturation.saturate_in_null_space`` with ``no_further_out``: (zeta, held sorted)."""
+    A, r, eq_start, rows, rates, act_start, modes, _, tolerances = problem
+    rank_tol, condition, margin = tolerances
+    _, outward, allowance, row_norms, rule = judge
+    nv = limits_y.shape[0]
+    j = rows.shape[0]
+    n_levels = eq_start.shape[0] - 1
+    reference = zeta / w_inv_sqrt if weighted else zeta
+    bound = np.empty(j)
+    for k in range(j):
+        a_k = allowance[k] if rule == 1 else 0.0
+        bound[k] = max(outward[k] * np.dot(rows[k], reference), a_k)
+    last = -1  # the last level with rows on this branch
+    for level in range(n_levels):
+        m = eq_start[level + 1] - eq_start[level]
+        for k in range(act_start[level], act_start[level + 1]):
+            if (mask >> k) & 1:
+                m += 1
+        if m > 0:
+            last = level
+    held = np.zeros(nv, dtype=np.bool_)
+    held_value = np.zeros(nv)
+    best = zeta
+    best_held = np.zeros(nv, dtype=np.bool_)
+    for _ in range(nv):
+        worst = 0
+        worst_ratio = -1.0
+        for c in range(nv):  # np.argmax: the first of the largest
+            ratio = abs(zeta[c]) * inverse_limits[c]
+            if ratio > worst_ratio:
+                worst, worst_ratio = c, ratio
+        if worst_ratio <= 1.0 + 1e-12:
+            break
+        held[worst] = True
+        held_value[worst] = np.sign(zeta[worst]) * limits_y[worst]
+        # branch_with_held: below an identity level holding the components
+        y = np.zeros(nv)
+        N = np.zeros((nv, nv))
+        for c in range(nv):
+            if held[c]:
+                y[c] = held_value[c]
+            else:
+                N[c, c] = 1.0
+        for level in range(n_levels):
+            J, v, m = _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv)
+            if m == 0:
+                continue
+            need = level != last
+            y_k, N_k, _, path = kernels._level_step(
+                J,
+                v,
+                y,
+                N,
+                True,
+                int(modes[level, 0]),
+                modes[level, 1],
+                modes[level, 2],
+                need,
+                rank_tol,
+                condition,
+                margin,
+            )
+            if path != 0:
+                y = y_k
+                if need:
+                    N = N_k
+        zeta = y * w_inv_sqrt if weighted else y
+        if not np.isfinite(zeta.sum()):
+            break
+        y_norm = np.sqrt(np.dot(y, y))
+        accepted = True
+        for k in range(j):
+            tolerance = _RATE_TOLERANCE * (row_norms[k] * y_norm + abs(bound[k])) + _RATE_FLOOR
+            if not outward[k] * np.dot(rows[k], y) <= bound[k] + tolerance:
+                accepted = False
+                break
+        if not accepted:
+            break
+        best = zeta
+        best_held[:] = held
+    return best, np.flatnonzero(best_held).astype(np.int64)
+
+
+_RANK_TOLERANCE, _CONDITION, _MARGIN = RANK_TOLERANCE, kernels.FAST_PATH_CONDITION, kernels.FAST_PATH_MARGIN
+_RATE_TOLERANCE, _RATE_FLOOR, _TIE, _UPPER = RATE_TOLERANCE, RATE_FLOOR, NORM_TIE_TOLERANCE, UPPER
+
+if kernels.numba is not None:
+    _njit = kernels.numba.njit(cache=True, fastmath=False, nogil=True)
+    _popcount = _njit(_popcount)
+    _better = _njit(_better)
+    _comb = _njit(_comb)
+    _level_rows = _njit(_level_rows)
+    _tree_leaf = _njit(_tree_leaf)
+    _check = _njit(_check)
+    _new_memo = _njit(_new_memo)
+    _memo_leaf = _njit(_memo_leaf)
+    _visit = _njit(_visit)
+    _beats = _njit(_beats)
+    _consider = _njit(_consider)
+    _grow_and_prune = _njit(_grow_and_prune)
+    _search_exhaustive = _njit(_search_exhaustive)
+    _search_by_count = _njit(_search_by_count)
+    _search_eligible = _njit(_search_eligible)
+    _saturate_in_null_space = _njit(_saturate_in_null_space)
+    _solve_step = _njit(_solve_step)
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) the step's specialisation on a tiny problem."""
+    nv = 3
+    step = PackedStep(
+        A=np.eye(nv)[:2].copy(),
+        r=np.ones(2),
+        eq_start=np.array([0, 0, 2], dtype=np.int64),
+        rows=np.eye(nv)[2:].copy(),
+        rates=np.ones(1),
+        levels=np.zeros(1, dtype=np.int64),
+        sides=np.ones(1, dtype=np.int64),
+    )
+    limits = np.ones(nv)
+    config = make_config(
+        [(2, 0.04, 0.04)] * 2, limits, limits, limits, False, "barrier", "fast", "null-space"
+    )
+    solve_packed(step, config)
+
+
+__all__ = [
+    "MAX_ACTIVE",
+    "CompiledConfig",
+    "CompiledResult",
+    "covers",
+    "make_config",
+    "solve_packed",
+    "warm_up",
+]
