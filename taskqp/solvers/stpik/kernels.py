@@ -9,6 +9,11 @@ damping strategies whose factor depends on the level's singular values alone (``
   damping is 0 (s_min >= epsilon), and the damped pseudo-inverse of Eq. (4.8) is
   A^T (G + lambda^2 I)^-1 and the projector update V_r V_r^T = A^T G^-1 A. The 1e-3 bound
   keeps cond(A) < 1e3, so the normal equations lose at most ~cond(A)^2 eps ~ 1e-10;
+- *damped last level* (Cholesky), when the fast path does not apply, the level is the last
+  (no projector needed) and lambda > 0: lambda from s_min = sqrt(smallest eigenvalue of G)
+  (cyclic Jacobi, absolute accuracy ~eps ||G||), the step A^T (G + lambda^2 I)^-1 r (the
+  filter s_i / (s_i^2 + lambda^2) of Eq. 4.8 over every singular value, as the SVD path
+  applies it when lambda > 0), taken when cond(G + lambda^2 I) < 1 / FAST_PATH_CONDITION^2;
 - *SVD path* otherwise (inside the singular region, rank-deficient, m > nv): the thin SVD and
   the filter s_i / (s_i^2 + lambda^2) (Eq. 4.8), the rank decided by RANK_TOLERANCE, exactly
   as the Python path; one row is the closed form s = ||a||, v = a / s.
@@ -144,12 +149,45 @@ def _forward(L: np.ndarray, B: np.ndarray) -> np.ndarray:
     return Z
 
 
+def _min_eigenvalue(G: np.ndarray) -> float:
+    """The smallest eigenvalue of a symmetric G (m, m), cyclic Jacobi (absolute accuracy ~eps ||G||)."""
+    m = G.shape[0]
+    S = G.copy()
+    for _ in range(60):
+        off = 0.0
+        for p in range(m):
+            for q in range(p + 1, m):
+                off += S[p, q] * S[p, q]
+        if off <= 1e-32 * (np.sum(S * S) + 1e-300):
+            break
+        for p in range(m):
+            for q in range(p + 1, m):
+                if S[p, q] == 0.0:
+                    continue
+                theta = (S[q, q] - S[p, p]) / (2.0 * S[p, q])
+                t = np.sign(theta) / (abs(theta) + np.sqrt(theta * theta + 1.0)) if theta != 0.0 else 1.0
+                c = 1.0 / np.sqrt(t * t + 1.0)
+                s = t * c
+                for k in range(m):  # S <- S R (columns p, q), then R^T S (rows p, q)
+                    skp, skq = S[k, p], S[k, q]
+                    S[k, p] = c * skp - s * skq
+                    S[k, q] = s * skp + c * skq
+                for k in range(m):
+                    spk, sqk = S[p, k], S[q, k]
+                    S[p, k] = c * spk - s * sqk
+                    S[q, k] = s * spk + c * sqk
+    smallest = S[0, 0]
+    for i in range(1, m):
+        smallest = min(smallest, S[i, i])
+    return smallest
+
+
 def _level_step_py(
     rows, rates, y, N, has_projector, mode, p1, p2, need_projector, rank_tol, condition, margin
 ):
     """One level: (y_i, N_i, lambda, path) with path 0 = no rank (unchanged), 1 = closed-form
-    one row, 2 = Cholesky, 3 = SVD. ``N`` is read only when ``has_projector``; N_i is only
-    meaningful when ``need_projector``."""
+    one row, 2 = Cholesky, 3 = SVD, 4 = damped last level. ``N`` is read only when
+    ``has_projector``; N_i is only meaningful when ``need_projector``."""
     m, nv = rows.shape
     if has_projector:  # A = J N, residual = r - J y
         A = np.zeros((m, nv))
@@ -216,6 +254,24 @@ def _level_step_py(
                         if b != a:
                             N_new[b, a] -= v
                 return y_new, N_new, lam, 2
+        if not need_projector and mode != MODE_NONE:  # the last level, damped: no SVD needed
+            lam = (
+                p1 if mode == MODE_CONSTANT else _damping(mode, p1, p2, np.sqrt(max(_min_eigenvalue(G), 0.0)))
+            )
+            if lam > 0.0:
+                damped = G + lam * lam * np.eye(m)
+                L, well_conditioned = _cholesky_lower(damped, condition * condition * (trace + m * lam * lam))
+                if well_conditioned:  # cond(G + lambda^2 I) < 1 / condition^2: A^T (G + lambda^2 I)^-1 r
+                    L, _ = _cholesky_lower(damped, 0.0)
+                    Z = _forward(L, A)
+                    w = _forward(L, residual.reshape(m, 1))
+                    y_new = y.copy()
+                    for c in range(nv):
+                        v = 0.0
+                        for i in range(m):
+                            v += Z[i, c] * w[i, 0]
+                        y_new[c] += v
+                    return y_new, N, lam, 4
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
     lam = _damping(mode, p1, p2, s[s.size - 1])
     gamma = U.T @ residual
@@ -243,6 +299,7 @@ if numba is not None:
     _damping = _njit(_damping)
     _cholesky_lower = _njit(_cholesky_lower)
     _forward = _njit(_forward)
+    _min_eigenvalue = _njit(_min_eigenvalue)
     _level_step = _njit(_level_step_py)
 else:  # pragma: no cover
     _level_step = _level_step_py
@@ -271,7 +328,7 @@ def level_step(
 
     Returns:
         (y_i (nv,), N_i (nv, nv), lambda, path) with path 0 = zero-rank level (unchanged),
-        1 = one row, 2 = Cholesky, 3 = SVD.
+        1 = one row, 2 = Cholesky, 3 = SVD, 4 = damped last level (Cholesky).
     """
     return _level_step(
         rows,

@@ -86,3 +86,33 @@ def test_uncovered_strategy_takes_the_python_path():
     assert kernels.damping_mode(make_damping("deo-walker")) is None
     recursion = LevelRecursion(make_damping("deo-walker"), 3, 1.0, np.full(3, np.inf), compiled=True)
     assert recursion._kernel_mode(0) is None
+
+
+@pytest.mark.parametrize("strategy", [SingularRegionDamping(), ConstantDamping(0.02)])
+def test_compiled_last_level_in_the_singular_region_equals_python(strategy):
+    """The last level (no projector needed) inside the singular region takes the damped
+    Cholesky path (path 4: A^T (G + lambda^2 I)^-1 r, lambda from the smallest eigenvalue of
+    G, cond(G + lambda^2 I) < 1e6) instead of the SVD: y and lambda equal the Python path's
+    (scipy's SVD) to 1e-10."""
+    rng = np.random.default_rng(3)
+    nv = 13
+    paths = []
+    for _ in range(100):
+        rows, rates, y, N = _situation(rng, near_singular=True)
+        if rows.shape[0] == 1:
+            continue
+        nodes = []
+        for compiled in (False, True):
+            recursion = LevelRecursion(strategy, nv, np.inf, np.full(nv, np.inf), compiled=compiled)
+            nodes.append(recursion.step(0, rows, rates, recursion.root(y, N), False))
+        python, fast = nodes
+        scale = max(1.0, np.abs(python.y).max())
+        assert np.abs(fast.y - python.y).max() <= 1e-10 * scale
+        assert fast.damping == pytest.approx(python.damping, abs=1e-10)
+        has = N is not None
+        paths.append(
+            kernels.level_step(
+                rows, rates, y, N if has else np.eye(nv), has, kernels.damping_mode(strategy), False
+            )[3]
+        )
+    assert paths.count(4) >= 20
