@@ -7,9 +7,10 @@ obstacle distances, each on its own level above the end-effector pose; alternate
 their safety threshold and inside their activation zone), exhaustive tree vs fast search.
 Targets: (b) <= 15 us median, (c) fast <= 150 us at j = 10. Absolute times are measured with
 the solver alone; the ratios (speedup, STPIK over HQP, compiled over Python) from interleaved
-runs. Every STPIK row is timed with the compiled level kernel (taskqp.solvers.stpik.kernels,
-the default) and beside it with the Python reference path (``python_*`` columns: alone;
-``compiled_over_python`` from the interleaved run). (a) and (b)
+runs. Every STPIK row is timed compiled (the level kernel taskqp.solvers.stpik.kernels and
+the search + saturation taskqp.solvers.stpik.tree_kernel, the default) and beside it with the
+pure Python reference path (``python_*`` columns; ``compiled_over_python`` and
+``exhaustive_compiled_over_python`` from interleaved runs). (a) and (b)
 also time HQP on proxsuite in the same run and print STPIK's median as a ratio to it
 (``taskqp bench hqp`` compares every backend).
 """
@@ -137,6 +138,7 @@ def run(repeat: int) -> list[dict]:
         fast, exhaustive = STPIK(hierarchy, search="fast"), STPIK(hierarchy, search="exhaustive")
         with kernels.use_compiled(False):
             python = STPIK(hierarchy, search="fast")
+            python_exhaustive = STPIK(hierarchy, search="exhaustive")
         reps = max(min(repeat, EXHAUSTIVE_REPEAT_CAP.get(j, repeat)), 3)
         alone = time_calls({"fast": lambda: fast.solve(state)}, repeat=repeat)["fast"]
         versus = time_calls(
@@ -144,6 +146,10 @@ def run(repeat: int) -> list[dict]:
         )
         paired = time_calls(
             {"fast": lambda: fast.solve(state), "exhaustive": lambda: exhaustive.solve(state)}, repeat=reps
+        )
+        exhaustive_versus = time_calls(
+            {"exhaustive": lambda: exhaustive.solve(state), "python": lambda: python_exhaustive.solve(state)},
+            repeat=reps,
         )
         f, e = fast.solve(state), exhaustive.solve(state)
         rows.append(
@@ -155,6 +161,9 @@ def run(repeat: int) -> list[dict]:
                 "compiled_over_python": summarize(versus["fast"])["median_us"]
                 / summarize(versus["python"])["median_us"],
                 "exhaustive_median_us": summarize(paired["exhaustive"])["median_us"],
+                "python_exhaustive_median_us": summarize(exhaustive_versus["python"])["median_us"],
+                "exhaustive_compiled_over_python": summarize(exhaustive_versus["exhaustive"])["median_us"]
+                / summarize(exhaustive_versus["python"])["median_us"],
                 "speedup": summarize(paired["exhaustive"])["median_us"]
                 / summarize(paired["fast"])["median_us"],
                 "leaves_fast": f.branches_evaluated,

@@ -185,7 +185,9 @@ class STPIK:
         start = time.perf_counter()
         evaluation = self._evaluator.evaluate(state, t)
         equality, active = self._weigh(evaluation)
-        config = self._compiled_config(len(equality))
+        # with no active set-based task there is no tree: packing costs more than the
+        # recursion's few compiled level calls, so that case stays on the level kernel alone
+        config = self._compiled_config(len(equality)) if active else None
         if config is not None and tree_kernel.covers(len(equality), len(active), config):
             result = tree_kernel.solve_packed(pack(equality, active, self.robot.nv), config)
             if not result.finite:

@@ -142,12 +142,14 @@ def covers(n_levels: int, n_active: int, config: CompiledConfig) -> bool:
     return kernels.available() and config.modes.shape[0] >= n_levels and n_active <= MAX_ACTIVE
 
 
-def solve_packed(step: PackedStep, config: CompiledConfig) -> CompiledResult:
+def solve_packed(step: PackedStep, config: CompiledConfig, memo_capacity: int = 0) -> CompiledResult:
     """The activation-tree search and the saturation of one step, compiled (module doc).
 
     Args:
         step: the packed rows (weighted coordinates).
         config: the configuration (:func:`make_config`); :func:`covers` must hold.
+        memo_capacity: nodes the fast search's tree remembers (0: sized from the step; beyond
+            it nodes are recomputed, with the same results).
 
     Returns:
         The :class:`CompiledResult`.
@@ -170,6 +172,7 @@ def solve_packed(step: PackedStep, config: CompiledConfig) -> CompiledResult:
         _RULES[config.admissibility],
         _SEARCHES[config.search],
         _SATURATIONS[config.saturation],
+        memo_capacity,
     )
     return CompiledResult(
         zeta=zeta,
@@ -300,45 +303,83 @@ def _tree_leaf(mask, tree, problem):
     return n_levels
 
 
-def _new_memo(nv, width, n_levels, act_start):
-    """The fast search's tree memo (``ActivationTree._memo``): node storage (lists: y, N,
-    has N, damping, damping count), the table (level, prefix of flags) -> node, and per level
-    the bits of its prefix. Node 0 is the root."""
-    N0 = np.zeros((nv, nv))
+def _new_memo(nv, width, n_levels, act_start, j, capacity):
+    """The fast search's tree memo (``ActivationTree._memo``) in flat arrays: nodes (y, index
+    of their projector, has projector, damping, damping count), projectors, an open-addressing
+    table (level, prefix of flags) -> node, the counts [nodes, projectors, table entries], and per level the
+    bits of its prefix. Node 0 and projector 0 are the root (y = 0, N = I). The last two slots
+    of each store are scratch: once a store is full, further nodes are computed there and not
+    remembered (the same results, recomputed when visited again). ``capacity`` > 0: that many
+    nodes and projectors (tests), else sized from j and the levels."""
+    n_nodes = 2 + max(64, 8 * (j + 1) * max(n_levels, 1))
+    n_projectors = 2 + max(16, 2 * (j + 1) * max(n_levels, 1))
+    if capacity > 0:
+        n_nodes = n_projectors = 2 + capacity
+    size = 1
+    while size < 2 * n_nodes:
+        size *= 2
+    projectors = np.empty((n_projectors, nv, nv))
+    projectors[0] = 0.0
     for c in range(nv):
-        N0[c, c] = 1.0
-    table = dict()
-    table[(np.int64(-1), np.int64(0))] = 0
+        projectors[0, c, c] = 1.0
+    node_y = np.empty((n_nodes, nv))
+    node_y[0] = 0.0
+    node_damp = np.empty((n_nodes, width))
+    node_damp[0] = 0.0
     prefix = np.zeros(n_levels, dtype=np.int64)
     for level in range(n_levels):
         prefix[level] = (np.int64(1) << act_start[level + 1]) - 1
-    return [np.zeros(nv)], [N0], [False], [np.zeros(width)], [0], table, prefix
+    return (
+        node_y,
+        np.zeros(n_nodes, dtype=np.int64),
+        np.zeros(n_nodes, dtype=np.bool_),
+        node_damp,
+        np.zeros(n_nodes, dtype=np.int64),
+        projectors,
+        np.zeros(size, dtype=np.int64),
+        np.zeros(size, dtype=np.int64),
+        np.full(size, -1, dtype=np.int64),
+        np.array([1, 1, 0], dtype=np.int64),
+        prefix,
+    )
+
+
+def _slot(level, key, table_level, table_key, table_node):
+    """The table slot of (level, key): where it is, or the empty slot where it would go."""
+    size = table_node.shape[0]
+    h = ((key % 1000003) * 31 + level) & (size - 1)
+    while table_node[h] >= 0 and not (table_level[h] == level and table_key[h] == key):
+        h = (h + 1) & (size - 1)
+    return h
 
 
 def _memo_leaf(mask, memo, problem):
     """``ActivationTree.leaf``: the deepest remembered node of the branch's prefix of choices is
     reused, the levels below are computed and remembered. Returns the leaf's node index."""
-    ys, Ns, has, damps, nds, table, prefix = memo
+    node_y, node_Ni, node_has, node_damp, node_nd, Ns, t_level, t_key, t_node, counts, prefix = memo
     A, r, eq_start, rows, rates, act_start, modes, last, tolerances = problem
     rank_tol, condition, margin = tolerances
     n_levels = eq_start.shape[0] - 1
-    nv = rows.shape[1] if rows.shape[0] > 0 else A.shape[1]
+    nv = node_y.shape[1]
+    cap_nodes, cap_projectors = node_y.shape[0] - 2, Ns.shape[0] - 2
     start, node = 0, 0
     for level in range(n_levels - 1, -1, -1):
-        key = (np.int64(level), mask & prefix[level])
-        if key in table:
-            start, node = level + 1, table[key]
+        h = _slot(level, mask & prefix[level], t_level, t_key, t_node)
+        if t_node[h] >= 0:
+            start, node = level + 1, t_node[h]
             break
     for level in range(start, n_levels):
         J, v, m = _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv)
+        full = counts[0] >= cap_nodes or counts[1] >= cap_projectors or 2 * counts[2] >= t_node.shape[0]
         if m > 0:
             need = level < last
+            parent_N = node_Ni[node]
             y_k, N_k, lam, path = kernels._level_step(
                 J,
                 v,
-                ys[node],
-                Ns[node],
-                has[node],
+                node_y[node],
+                Ns[parent_N],
+                node_has[node],
                 int(modes[level, 0]),
                 modes[level, 1],
                 modes[level, 2],
@@ -347,21 +388,33 @@ def _memo_leaf(mask, memo, problem):
                 condition,
                 margin,
             )
-            damping = damps[node].copy()
-            nd = nds[node]
-            damping[nd] = 0.0 if path == 0 else lam
-            if path == 0:
-                ys.append(ys[node])
-                Ns.append(Ns[node])
-                has.append(has[node])
+            if full:  # scratch: the slot the parent does not use
+                child = cap_nodes if node != cap_nodes else cap_nodes + 1
             else:
-                ys.append(y_k)
-                Ns.append(N_k if need else Ns[node])
-                has.append(True if need else has[node])
-            damps.append(damping)
-            nds.append(nd + 1)
-            node = len(ys) - 1
-        table[(np.int64(level), mask & prefix[level])] = node
+                child = counts[0]
+                counts[0] += 1
+            nd = node_nd[node]
+            node_damp[child, :] = node_damp[node]
+            node_damp[child, nd] = 0.0 if path == 0 else lam
+            node_nd[child] = nd + 1
+            if path == 0 or not need:
+                node_Ni[child] = parent_N
+                node_has[child] = node_has[node]
+            else:
+                if full:
+                    slot = cap_projectors if parent_N != cap_projectors else cap_projectors + 1
+                else:
+                    slot = counts[1]
+                    counts[1] += 1
+                Ns[slot, :, :] = N_k
+                node_Ni[child] = slot
+                node_has[child] = True
+            node_y[child, :] = node_y[node] if path == 0 else y_k
+            node = child
+        if not full:
+            h = _slot(level, mask & prefix[level], t_level, t_key, t_node)
+            t_level[h], t_key[h], t_node[h] = level, mask & prefix[level], node
+            counts[2] += 1
     return node
 
 
@@ -578,6 +631,7 @@ def _solve_step(
     rule,
     search,
     saturation,
+    memo_capacity,
 ):
     """The search, then the saturation (module doc). Returns (zeta, y, flags mask, evaluated,
     admissible, damping, damping count, held components, scale, status)."""
@@ -589,7 +643,7 @@ def _solve_step(
         act_start[levels[k] + 1] += 1
     for level in range(n_levels):
         act_start[level + 1] += act_start[level]
-    last = -1
+    last = np.int64(-1)  # not a literal: one specialisation of the callees
     for level in range(n_levels):
         if eq_start[level + 1] > eq_start[level] or act_start[level + 1] > act_start[level]:
             last = level
@@ -633,7 +687,7 @@ def _solve_step(
             np.zeros(capacity, dtype=np.int64),
             np.zeros(1, dtype=np.int64),
         )
-        memo = _new_memo(nv, width, n_levels, act_start)
+        memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity)
         if rule == 1:
             index = _search_by_count(memo, problem, judge, seen)
         else:
@@ -717,6 +771,7 @@ def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv
         # branch_with_held: below an identity level holding the components
         y = np.zeros(nv)
         N = np.zeros((nv, nv))
+        has_projector = nv > 0  # True, typed bool (a literal would compile another level kernel)
         for c in range(nv):
             if held[c]:
                 y[c] = held_value[c]
@@ -732,7 +787,7 @@ def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv
                 v,
                 y,
                 N,
-                True,
+                has_projector,
                 int(modes[level, 0]),
                 modes[level, 1],
                 modes[level, 2],
@@ -774,6 +829,7 @@ if kernels.numba is not None:
     _tree_leaf = _njit(_tree_leaf)
     _check = _njit(_check)
     _new_memo = _njit(_new_memo)
+    _slot = _njit(_slot)
     _memo_leaf = _njit(_memo_leaf)
     _visit = _njit(_visit)
     _beats = _njit(_beats)

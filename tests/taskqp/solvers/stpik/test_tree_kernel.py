@@ -53,7 +53,9 @@ def _situation(rng: np.random.Generator, j: int):
     return nv, equality, active, limits, w, strategies
 
 
-def _both(nv, equality, active, limits, w, strategies, search, rule, saturation, compiled_levels=True):
+def _both(
+    nv, equality, active, limits, w, strategies, search, rule, saturation, compiled_levels=True, capacity=0
+):
     """(compiled result, Python path's tuple) of one step."""
     w_inv_sqrt = np.ones(nv) if w is None else 1.0 / np.sqrt(w)
     limits_y = limits / w_inv_sqrt
@@ -65,7 +67,7 @@ def _both(nv, equality, active, limits, w, strategies, search, rule, saturation,
     config = tree_kernel.make_config(
         modes, limits_y, inverse, w_inv_sqrt, w is not None, rule, search, saturation
     )
-    compiled = tree_kernel.solve_packed(pack(equality, active, nv), config)
+    compiled = tree_kernel.solve_packed(pack(equality, active, nv), config, capacity)
     recursion = LevelRecursion(strategies, nv, np.inf, limits_y, compiled=compiled_levels)
     python = search_and_saturate(
         recursion,
@@ -107,6 +109,17 @@ def test_compiled_step_equals_python_path(search, rule, saturation):
         saturated += bool(compiled.held)
     if saturation == "null-space":
         assert saturated >= 5  # the null-space saturation ran and held components
+
+
+def test_compiled_step_with_a_small_tree_memo():
+    """With room for only 3 remembered nodes the fast search recomputes (the scratch slots)
+    and still equals the Python path."""
+    rng = np.random.default_rng(19)
+    for trial in range(40):
+        situation = _situation(rng, j=4 + trial % 7)
+        rule = ("barrier", "thesis")[trial % 2]
+        compiled, python = _both(*situation, "fast", rule, "null-space", capacity=3)
+        _agree(compiled, python, 1e-12)
 
 
 def _perturbed(equality, active, rng, relative=1e-15):
