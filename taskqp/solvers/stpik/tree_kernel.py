@@ -11,9 +11,9 @@ acceptance rule ``no_further_out`` and the uniform scaling
 (:class:`taskqp.solvers.stpik.packed.PackedStep`) and a :class:`CompiledConfig`.
 
 Differences in the bookkeeping only: flags are bits of an int64 (at most :data:`MAX_ACTIVE`
-active tasks), and the tree remembers the nodes of the last branch computed (a stack of one
-node per level) instead of every prefix: branches visited in the searches' order share the
-levels of their common prefix with the previous one; the nodes are the same either way.
+active tasks), and the tree's memo is flat arrays of bounded size (an open-addressing table
+(level, prefix of flags) -> node; once full, further nodes are computed in scratch slots and
+not remembered: the same nodes, recomputed when visited again).
 
 Covered: the damping strategies :func:`kernels.damping_mode` maps (none, constant,
 singular-region), every search, rule and saturation. :func:`covers` says whether a
@@ -240,69 +240,6 @@ def _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv):
     return J, v, m
 
 
-def _tree_leaf(mask, tree, problem):
-    """Compute the branch ``mask``'s nodes below the prefix it shares with the last branch;
-    ``tree`` = (node y, N, has N, damping, damping count, [cached mask, levels valid]),
-    ``problem`` = (A, r, eq_start, rows, rates, act_start, modes, last, tolerances).
-    Returns the leaf's node index (L)."""
-    node_y, node_N, node_has, node_damp, node_nd, state = tree
-    A, r, eq_start, rows, rates, act_start, modes, last, tolerances = problem
-    rank_tol, condition, margin = tolerances
-    n_levels = eq_start.shape[0] - 1
-    nv = node_y.shape[1]
-    valid = state[1]
-    if valid > 0:
-        diff = mask ^ state[0]
-        if diff != 0:
-            low = 0
-            while not (diff >> low) & 1:
-                low += 1
-            keep = 0  # level l is valid while none of its prefix's flags (indices < act_start[l+1]) changed
-            while keep < valid and act_start[keep + 1] <= low:
-                keep += 1
-            valid = keep
-    for level in range(valid, n_levels):
-        J, v, m = _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv)
-        nd = node_nd[level]
-        node_damp[level + 1, :] = node_damp[level]
-        if m == 0:  # nothing at this level: the node above
-            node_y[level + 1, :] = node_y[level]
-            node_N[level + 1, :, :] = node_N[level]
-            node_has[level + 1] = node_has[level]
-            node_nd[level + 1] = nd
-            continue
-        need = level < last
-        y_k, N_k, lam, path = kernels._level_step(
-            J,
-            v,
-            node_y[level],
-            node_N[level],
-            node_has[level],
-            int(modes[level, 0]),
-            modes[level, 1],
-            modes[level, 2],
-            need,
-            rank_tol,
-            condition,
-            margin,
-        )
-        node_damp[level + 1, nd] = 0.0 if path == 0 else lam
-        node_nd[level + 1] = nd + 1
-        if path == 0 or not need:
-            node_N[level + 1, :, :] = node_N[level]
-            node_has[level + 1] = node_has[level]
-        else:
-            node_N[level + 1, :, :] = N_k
-            node_has[level + 1] = True
-        if path == 0:
-            node_y[level + 1, :] = node_y[level]
-        else:
-            node_y[level + 1, :] = y_k
-    state[0] = mask
-    state[1] = n_levels
-    return n_levels
-
-
 def _new_memo(nv, width, n_levels, act_start, j, capacity):
     """The fast search's tree memo (``ActivationTree._memo``) in flat arrays: nodes (y, index
     of their projector, has projector, damping, damping count), projectors, an open-addressing
@@ -316,7 +253,7 @@ def _new_memo(nv, width, n_levels, act_start, j, capacity):
     if capacity > 0:
         n_nodes = n_projectors = 2 + capacity
     size = 1
-    while size < 2 * n_nodes:
+    while size < 4 * n_nodes:
         size *= 2
     projectors = np.empty((n_projectors, nv, nv))
     projectors[0] = 0.0
@@ -504,26 +441,26 @@ def _grow_and_prune(start, allowed, memo, problem, judge, seen):
         flags = seen[0][best]
 
 
-def _search_exhaustive(tree, problem, judge):
+def _search_exhaustive(memo, problem, judge):
     """All 2^j leaves in ``itertools.product`` order (flags[0] the slowest): (best leaf's
     mask, y, damping, damping count, found)."""
     rule = judge[4]
     j = judge[0].shape[0]
-    nv = tree[0].shape[1]
+    nv = memo[0].shape[1]
     has_best = False
     best_norm = 0.0
     best_on = 0
     best_mask = np.int64(0)
     best_y = np.zeros(nv)
-    best_damp = np.zeros(tree[3].shape[1])
+    best_damp = np.zeros(memo[3].shape[1])
     best_nd = 0
     for c in range(np.int64(1) << j):
         mask = np.int64(0)
         for k in range(j):
             if (c >> (j - 1 - k)) & 1:
                 mask |= np.int64(1) << k
-        leaf = _tree_leaf(mask, tree, problem)
-        y = tree[0][leaf]
+        leaf = _memo_leaf(mask, memo, problem)
+        y = memo[0][leaf]
         if _check(y, judge) != 0:
             continue
         norm = np.sqrt(np.dot(y, y))
@@ -531,8 +468,8 @@ def _search_exhaustive(tree, problem, judge):
         if _better(norm, on, best_norm, best_on, has_best, rule, _TIE):
             has_best, best_norm, best_on, best_mask = True, norm, on, mask
             best_y[:] = y
-            best_damp[:] = tree[3][leaf]
-            best_nd = tree[4][leaf]
+            best_damp[:] = memo[3][leaf]
+            best_nd = memo[4][leaf]
     return best_mask, best_y, best_damp, best_nd, has_best
 
 
@@ -655,23 +592,15 @@ def _solve_step(
         allowance[k] = max(outward[k] * rates[k], 0.0)
         row_norms[k] = np.sqrt(np.dot(rows[k], rows[k]))
     width = max(n_levels, 1)
-    node_N = np.zeros((n_levels + 1, nv, nv))  # the last branch's node per level (0 = the root)
-    for c in range(nv):
-        node_N[0, c, c] = 1.0
-    tree = (
-        np.zeros((n_levels + 1, nv)),
-        node_N,
-        np.zeros(n_levels + 1, dtype=np.bool_),
-        np.zeros((n_levels + 1, width)),
-        np.zeros(n_levels + 1, dtype=np.int64),
-        np.zeros(2, dtype=np.int64),
-    )
     problem = (A, r, eq_start, rows, rates, act_start, modes, last, (_RANK_TOLERANCE, _CONDITION, _MARGIN))
     judge = (rows, outward, allowance, row_norms, rule)
     everything = (np.int64(1) << j) - 1
     found = True
-    if search == 1:  # SEARCH_EXHAUSTIVE
-        mask, y, damping, n_damping, found = _search_exhaustive(tree, problem, judge)
+    if search == 1:  # SEARCH_EXHAUSTIVE: room for the whole tree up to j = 14
+        if memo_capacity == 0 and j <= 14:
+            memo_capacity = 2 ** (j + 1) + 2 * n_levels
+        memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity)
+        mask, y, damping, n_damping, found = _search_exhaustive(memo, problem, judge)
         evaluated = np.int64(1) << j
     else:
         capacity = 4 * (j + 1) * (j + 1) + 2 ** (FAST_ENUMERATION_LIMIT + 2) + 64
@@ -709,8 +638,8 @@ def _solve_step(
             mask, y, damping, n_damping = everything, seen[4][0].copy(), seen[5][0], seen[6][0]
     admissible = found
     if not found:  # no admissible branch: all on
-        leaf = _tree_leaf(everything, tree, problem)
-        mask, y, damping, n_damping = everything, tree[0][leaf].copy(), tree[3][leaf].copy(), tree[4][leaf]
+        leaf = _memo_leaf(everything, memo, problem)
+        mask, y, damping, n_damping = everything, memo[0][leaf].copy(), memo[3][leaf].copy(), memo[4][leaf]
     # the saturation (saturation.py), in zeta coordinates as the Python path computes it
     zeta = y * w_inv_sqrt if weighted else y.copy()
     held = np.zeros(0, dtype=np.int64)
@@ -826,7 +755,6 @@ if kernels.numba is not None:
     _better = _njit(_better)
     _comb = _njit(_comb)
     _level_rows = _njit(_level_rows)
-    _tree_leaf = _njit(_tree_leaf)
     _check = _njit(_check)
     _new_memo = _njit(_new_memo)
     _slot = _njit(_slot)

@@ -112,13 +112,14 @@ def test_compiled_step_equals_python_path(search, rule, saturation):
 
 
 def test_compiled_step_with_a_small_tree_memo():
-    """With room for only 3 remembered nodes the fast search recomputes (the scratch slots)
-    and still equals the Python path."""
+    """With room for only 3 remembered nodes the searches recompute (the scratch slots) and
+    still equal the Python path."""
     rng = np.random.default_rng(19)
     for trial in range(40):
         situation = _situation(rng, j=4 + trial % 7)
         rule = ("barrier", "thesis")[trial % 2]
-        compiled, python = _both(*situation, "fast", rule, "null-space", capacity=3)
+        search = ("fast", "fast", "exhaustive", "exhaustive")[trial % 4]
+        compiled, python = _both(*situation, search, rule, "null-space", capacity=3)
         _agree(compiled, python, 1e-12)
 
 
