@@ -248,12 +248,12 @@ def _new_memo(nv, width, n_levels, act_start, j, capacity):
     of each store are scratch: once a store is full, further nodes are computed there and not
     remembered (the same results, recomputed when visited again). ``capacity`` > 0: that many
     nodes and projectors (tests), else sized from j and the levels."""
-    n_nodes = 2 + max(64, 8 * (j + 1) * max(n_levels, 1))
-    n_projectors = 2 + max(16, 2 * (j + 1) * max(n_levels, 1))
+    n_nodes = 2 + max(64, 2 * (j + 1) * max(n_levels, 1))
+    n_projectors = 2 + max(16, (j + 1) * max(n_levels, 1))
     if capacity > 0:
         n_nodes = n_projectors = 2 + capacity
     size = 1
-    while size < 4 * n_nodes:
+    while size < 2 * n_nodes:
         size *= 2
     projectors = np.empty((n_projectors, nv, nv))
     projectors[0] = 0.0
@@ -266,15 +266,19 @@ def _new_memo(nv, width, n_levels, act_start, j, capacity):
     prefix = np.zeros(n_levels, dtype=np.int64)
     for level in range(n_levels):
         prefix[level] = (np.int64(1) << act_start[level + 1]) - 1
+    node_Ni = np.empty(n_nodes, dtype=np.int64)  # every store is read only where written
+    node_has = np.empty(n_nodes, dtype=np.bool_)
+    node_nd = np.empty(n_nodes, dtype=np.int64)
+    node_Ni[0], node_has[0], node_nd[0] = 0, False, 0
     return (
         node_y,
-        np.zeros(n_nodes, dtype=np.int64),
-        np.zeros(n_nodes, dtype=np.bool_),
+        node_Ni,
+        node_has,
         node_damp,
-        np.zeros(n_nodes, dtype=np.int64),
+        node_nd,
         projectors,
-        np.zeros(size, dtype=np.int64),
-        np.zeros(size, dtype=np.int64),
+        np.empty(size, dtype=np.int64),
+        np.empty(size, dtype=np.int64),
         np.full(size, -1, dtype=np.int64),
         np.array([1, 1, 0], dtype=np.int64),
         prefix,
@@ -606,14 +610,14 @@ def _solve_step(
         capacity = 4 * (j + 1) * (j + 1) + 2 ** (FAST_ENUMERATION_LIMIT + 2) + 64
         if j < 20:
             capacity = min(capacity, 2**j + 1)
-        seen = (
-            np.zeros(capacity, dtype=np.int64),
-            np.zeros(capacity, dtype=np.bool_),
-            np.zeros(capacity),
-            np.zeros(capacity, dtype=np.int64),
-            np.zeros((capacity, nv)),
-            np.zeros((capacity, width)),
-            np.zeros(capacity, dtype=np.int64),
+        seen = (  # read only below the count
+            np.empty(capacity, dtype=np.int64),
+            np.empty(capacity, dtype=np.bool_),
+            np.empty(capacity),
+            np.empty(capacity, dtype=np.int64),
+            np.empty((capacity, nv)),
+            np.empty((capacity, width)),
+            np.empty(capacity, dtype=np.int64),
             np.zeros(1, dtype=np.int64),
         )
         memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity)
