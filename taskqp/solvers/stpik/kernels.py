@@ -149,6 +149,21 @@ def _forward(L: np.ndarray, B: np.ndarray) -> np.ndarray:
     return Z
 
 
+def _cholesky_step(L: np.ndarray, A: np.ndarray, residual: np.ndarray, y: np.ndarray):
+    """(y + Z^T w, Z) with Z = L^-1 A, w = L^-1 residual: with L L^T = A A^T + lambda^2 I the
+    damped step A^T (A A^T + lambda^2 I)^-1 residual of Eq. (4.8)."""
+    m, nv = A.shape
+    Z = _forward(L, A)
+    w = _forward(L, residual.reshape(m, 1))
+    y_new = y.copy()
+    for c in range(nv):
+        v = 0.0
+        for i in range(m):
+            v += Z[i, c] * w[i, 0]
+        y_new[c] += v
+    return y_new, Z
+
+
 def _min_eigenvalue(G: np.ndarray) -> float:
     """The smallest eigenvalue of a symmetric G (m, m), cyclic Jacobi (absolute accuracy ~eps ||G||)."""
     m = G.shape[0]
@@ -231,14 +246,7 @@ def _level_step_py(
                 lam = p1 if mode == MODE_CONSTANT else 0.0
                 # G = L L^T; Z = L^-1 A, w = L^-1 r: A^+ r = Z^T w, A^+ A = Z^T Z
                 L, _ = _cholesky_lower(G if lam == 0.0 else G + lam * lam * np.eye(m), 0.0)
-                Z = _forward(L, A)
-                w = _forward(L, residual.reshape(m, 1))
-                y_new = y.copy()
-                for c in range(nv):
-                    v = 0.0
-                    for i in range(m):
-                        v += Z[i, c] * w[i, 0]
-                    y_new[c] += v
+                y_new, Z = _cholesky_step(L, A, residual, y)
                 if not need_projector:
                     return y_new, N, lam, 2
                 if lam > 0.0:  # the projector takes the undamped G
@@ -263,15 +271,7 @@ def _level_step_py(
                 L, well_conditioned = _cholesky_lower(damped, condition * condition * (trace + m * lam * lam))
                 if well_conditioned:  # cond(G + lambda^2 I) < 1 / condition^2: A^T (G + lambda^2 I)^-1 r
                     L, _ = _cholesky_lower(damped, 0.0)
-                    Z = _forward(L, A)
-                    w = _forward(L, residual.reshape(m, 1))
-                    y_new = y.copy()
-                    for c in range(nv):
-                        v = 0.0
-                        for i in range(m):
-                            v += Z[i, c] * w[i, 0]
-                        y_new[c] += v
-                    return y_new, N, lam, 4
+                    return _cholesky_step(L, A, residual, y)[0], N, lam, 4
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
     lam = _damping(mode, p1, p2, s[s.size - 1])
     gamma = U.T @ residual
@@ -300,6 +300,7 @@ if numba is not None:
     _cholesky_lower = _njit(_cholesky_lower)
     _forward = _njit(_forward)
     _min_eigenvalue = _njit(_min_eigenvalue)
+    _cholesky_step = _njit(_cholesky_step)
     _level_step = _njit(_level_step_py)
 else:  # pragma: no cover
     _level_step = _level_step_py

@@ -240,6 +240,25 @@ def _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv):
     return J, v, m
 
 
+def _solve_level(J, v, y, N, has_projector, modes, level, need, tolerances):
+    """The level kernel on level ``level``'s rows with its damping mode (kernels._level_step)."""
+    rank_tol, condition, margin = tolerances
+    return kernels._level_step(
+        J,
+        v,
+        y,
+        N,
+        has_projector,
+        int(modes[level, 0]),
+        modes[level, 1],
+        modes[level, 2],
+        need,
+        rank_tol,
+        condition,
+        margin,
+    )
+
+
 def _new_memo(nv, width, n_levels, act_start, j, capacity):
     """The fast search's tree memo (``ActivationTree._memo``) in flat arrays: nodes (y, index
     of their projector, has projector, damping, damping count), projectors, an open-addressing
@@ -299,7 +318,6 @@ def _memo_leaf(mask, memo, problem):
     reused, the levels below are computed and remembered. Returns the leaf's node index."""
     node_y, node_Ni, node_has, node_damp, node_nd, Ns, t_level, t_key, t_node, counts, prefix = memo
     A, r, eq_start, rows, rates, act_start, modes, last, tolerances = problem
-    rank_tol, condition, margin = tolerances
     n_levels = eq_start.shape[0] - 1
     nv = node_y.shape[1]
     cap_nodes, cap_projectors = node_y.shape[0] - 2, Ns.shape[0] - 2
@@ -315,19 +333,8 @@ def _memo_leaf(mask, memo, problem):
         if m > 0:
             need = level < last
             parent_N = node_Ni[node]
-            y_k, N_k, lam, path = kernels._level_step(
-                J,
-                v,
-                node_y[node],
-                Ns[parent_N],
-                node_has[node],
-                int(modes[level, 0]),
-                modes[level, 1],
-                modes[level, 2],
-                need,
-                rank_tol,
-                condition,
-                margin,
+            y_k, N_k, lam, path = _solve_level(
+                J, v, node_y[node], Ns[parent_N], node_has[node], modes, level, need, tolerances
             )
             if full:  # scratch: the slot the parent does not use
                 child = cap_nodes if node != cap_nodes else cap_nodes + 1
@@ -668,7 +675,6 @@ def _solve_step(
 def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv_sqrt, weighted, judge):
     """``saturation.saturate_in_null_space`` with ``no_further_out``: (zeta, held sorted)."""
     A, r, eq_start, rows, rates, act_start, modes, _, tolerances = problem
-    rank_tol, condition, margin = tolerances
     _, outward, allowance, row_norms, rule = judge
     nv = limits_y.shape[0]
     j = rows.shape[0]
@@ -715,20 +721,7 @@ def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv
             if m == 0:
                 continue
             need = level != last
-            y_k, N_k, _, path = kernels._level_step(
-                J,
-                v,
-                y,
-                N,
-                has_projector,
-                int(modes[level, 0]),
-                modes[level, 1],
-                modes[level, 2],
-                need,
-                rank_tol,
-                condition,
-                margin,
-            )
+            y_k, N_k, _, path = _solve_level(J, v, y, N, has_projector, modes, level, need, tolerances)
             if path != 0:
                 y = y_k
                 if need:
@@ -761,6 +754,7 @@ if kernels.numba is not None:
     _level_rows = _njit(_level_rows)
     _check = _njit(_check)
     _new_memo = _njit(_new_memo)
+    _solve_level = _njit(_solve_level)
     _slot = _njit(_slot)
     _memo_leaf = _njit(_memo_leaf)
     _visit = _njit(_visit)

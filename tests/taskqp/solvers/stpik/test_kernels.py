@@ -28,6 +28,14 @@ def _situation(rng: np.random.Generator, near_singular: bool):
     return rows, rng.normal(size=m), y, N
 
 
+def _kernel_path(strategy, rows, rates, y, N, need_projector: bool) -> int:
+    """The level kernel's path on a level (1 one row, 2 Cholesky, 3 SVD, 4 damped last level)."""
+    has = N is not None
+    eye = np.eye(rows.shape[1])
+    mode = kernels.damping_mode(strategy)
+    return kernels.level_step(rows, rates, y, N if has else eye, has, mode, need_projector)[3]
+
+
 @pytest.mark.parametrize("strategy", [SingularRegionDamping(), NoDamping(), ConstantDamping(0.02)])
 def test_compiled_level_equals_python(strategy):
     """y and N after one level agree to 1e-10 where cond(A) < 1e3 (the Cholesky fast path's
@@ -51,12 +59,7 @@ def test_compiled_level_equals_python(strategy):
         assert np.abs(fast.y - python.y).max() <= tolerance * scale, (trial, cond)
         assert np.abs(fast.N - python.N).max() <= tolerance, (trial, cond)
         assert fast.damping == pytest.approx(python.damping, abs=1e-12)
-        has = N is not None
-        paths.add(
-            kernels.level_step(
-                rows, rates, y, N if has else np.eye(nv), has, kernels.damping_mode(strategy), True
-            )[3]
-        )
+        paths.add(_kernel_path(strategy, rows, rates, y, N, True))
     assert {1, 2, 3} <= paths  # one row, Cholesky and SVD paths all exercised
 
 
@@ -109,10 +112,5 @@ def test_compiled_last_level_in_the_singular_region_equals_python(strategy):
         scale = max(1.0, np.abs(python.y).max())
         assert np.abs(fast.y - python.y).max() <= 1e-10 * scale
         assert fast.damping == pytest.approx(python.damping, abs=1e-10)
-        has = N is not None
-        paths.append(
-            kernels.level_step(
-                rows, rates, y, N if has else np.eye(nv), has, kernels.damping_mode(strategy), False
-            )[3]
-        )
+        paths.append(_kernel_path(strategy, rows, rates, y, N, False))
     assert paths.count(4) >= 20
