@@ -190,6 +190,14 @@ def solve_packed(step: PackedStep, config: CompiledConfig, memo_capacity: int = 
 # --- the compiled functions (plain Python below, compiled when numba imports) ---------------
 
 
+def _dot(a, b):
+    """a . b by a loop (BLAS' call overhead exceeds the work at these sizes)."""
+    total = 0.0
+    for i in range(a.shape[0]):
+        total += a[i] * b[i]
+    return total
+
+
 def _popcount(mask):
     count = 0
     while mask:
@@ -371,9 +379,9 @@ def _check(y, judge):
     ``judge`` = (rows, outward, allowance, row norms, rule)."""
     rows, outward, allowance, row_norms, rule = judge
     pushed = np.int64(0)
-    y_norm = np.sqrt(np.dot(y, y))
+    y_norm = np.sqrt(_dot(y, y))
     for k in range(rows.shape[0]):
-        rate = outward[k] * np.dot(rows[k], y)
+        rate = outward[k] * _dot(rows[k], y)
         if rule == 0:  # RULE_THESIS
             out = rate > 0.0
         else:
@@ -399,7 +407,7 @@ def _visit(mask, memo, problem, judge, seen):
     seen_mask[n] = mask
     seen_pushed[n] = pushed
     seen_ok[n] = pushed == 0
-    seen_norm[n] = np.sqrt(np.dot(y, y))
+    seen_norm[n] = np.sqrt(_dot(y, y))
     seen_y[n, :] = y
     seen_damp[n, :] = memo[3][leaf]
     seen_nd[n] = memo[4][leaf]
@@ -474,7 +482,7 @@ def _search_exhaustive(memo, problem, judge):
         y = memo[0][leaf]
         if _check(y, judge) != 0:
             continue
-        norm = np.sqrt(np.dot(y, y))
+        norm = np.sqrt(_dot(y, y))
         on = _popcount(mask)
         if _better(norm, on, best_norm, best_on, has_best, rule, _TIE):
             has_best, best_norm, best_on, best_mask = True, norm, on, mask
@@ -601,7 +609,7 @@ def _solve_step(
     for k in range(j):
         outward[k] = 1.0 if sides[k] == _UPPER else -1.0
         allowance[k] = max(outward[k] * rates[k], 0.0)
-        row_norms[k] = np.sqrt(np.dot(rows[k], rows[k]))
+        row_norms[k] = np.sqrt(_dot(rows[k], rows[k]))
     width = max(n_levels, 1)
     problem = (A, r, eq_start, rows, rates, act_start, modes, last, (_RANK_TOLERANCE, _CONDITION, _MARGIN))
     judge = (rows, outward, allowance, row_norms, rule)
@@ -683,7 +691,7 @@ def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv
     bound = np.empty(j)
     for k in range(j):
         a_k = allowance[k] if rule == 1 else 0.0
-        bound[k] = max(outward[k] * np.dot(rows[k], reference), a_k)
+        bound[k] = max(outward[k] * _dot(rows[k], reference), a_k)
     last = -1  # the last level with rows on this branch
     for level in range(n_levels):
         m = eq_start[level + 1] - eq_start[level]
@@ -729,11 +737,11 @@ def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv
         zeta = y * w_inv_sqrt if weighted else y
         if not np.isfinite(zeta.sum()):
             break
-        y_norm = np.sqrt(np.dot(y, y))
+        y_norm = np.sqrt(_dot(y, y))
         accepted = True
         for k in range(j):
             tolerance = _RATE_TOLERANCE * (row_norms[k] * y_norm + abs(bound[k])) + _RATE_FLOOR
-            if not outward[k] * np.dot(rows[k], y) <= bound[k] + tolerance:
+            if not outward[k] * _dot(rows[k], y) <= bound[k] + tolerance:
                 accepted = False
                 break
         if not accepted:
@@ -748,6 +756,7 @@ _RATE_TOLERANCE, _RATE_FLOOR, _TIE, _UPPER = RATE_TOLERANCE, RATE_FLOOR, NORM_TI
 
 if kernels.numba is not None:
     _njit = kernels.numba.njit(cache=True, fastmath=False, nogil=True)
+    _dot = _njit(_dot)
     _popcount = _njit(_popcount)
     _better = _njit(_better)
     _comb = _njit(_comb)
