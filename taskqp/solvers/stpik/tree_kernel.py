@@ -116,10 +116,10 @@ def make_config(
         The configuration.
     """
     return CompiledConfig(
-        np.ascontiguousarray(np.array(modes, dtype=float).reshape(-1, 3)),
-        np.ascontiguousarray(limits_y, dtype=float),
-        np.ascontiguousarray(inverse_limits, dtype=float),
-        np.ascontiguousarray(w_inv_sqrt, dtype=float),
+        _kernel_array(np.array(modes, dtype=float).reshape(-1, 3), float),
+        _kernel_array(limits_y, float),
+        _kernel_array(inverse_limits, float),
+        _kernel_array(w_inv_sqrt, float),
         bool(weighted),
         admissibility,
         search,
@@ -157,13 +157,13 @@ def solve_packed(step: PackedStep, config: CompiledConfig, memo_capacity: int = 
     nv = config.limits_y.shape[0]
     j = step.rows.shape[0]
     zeta, y, mask, evaluated, admissible, damping, n_damping, held, scale, status = _solve_step(
-        np.ascontiguousarray(step.A, dtype=float).reshape(-1, nv),
-        np.ascontiguousarray(step.r, dtype=float),
-        np.ascontiguousarray(step.eq_start, dtype=np.int64),
-        np.ascontiguousarray(step.rows, dtype=float).reshape(j, nv),
-        np.ascontiguousarray(step.rates, dtype=float),
-        np.ascontiguousarray(step.levels, dtype=np.int64),
-        np.ascontiguousarray(step.sides, dtype=np.int64),
+        _kernel_array(step.A, float).reshape(-1, nv),
+        _kernel_array(step.r, float),
+        _kernel_array(step.eq_start, np.int64),
+        _kernel_array(step.rows, float).reshape(j, nv),
+        _kernel_array(step.rates, float),
+        _kernel_array(step.levels, np.int64),
+        _kernel_array(step.sides, np.int64),
         config.modes,
         config.limits_y,
         config.inverse_limits,
@@ -185,6 +185,12 @@ def solve_packed(step: PackedStep, config: CompiledConfig, memo_capacity: int = 
         scale=float(scale),
         finite=int(status) == STATUS_OK,
     )
+
+
+def _kernel_array(x, dtype) -> np.ndarray:
+    """C-contiguous and writable (one compiled specialisation: read-only arrays would be another)."""
+    a = np.ascontiguousarray(x, dtype=dtype)
+    return a if a.flags.writeable else a.copy()
 
 
 # --- the compiled functions (plain Python below, compiled when numba imports) ---------------

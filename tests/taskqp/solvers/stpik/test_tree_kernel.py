@@ -123,6 +123,23 @@ def test_compiled_step_with_a_small_tree_memo():
         _agree(compiled, python, 1e-12)
 
 
+def test_read_only_packed_step():
+    """A packed step of read-only arrays (a producer's constant Jacobians) gives the same result."""
+    rng = np.random.default_rng(23)
+    nv, equality, active, limits, _, strategies = _situation(rng, j=5)
+    modes = [kernels.damping_mode(s) for s in strategies]
+    config = tree_kernel.make_config(
+        modes, limits, 1.0 / limits, np.ones(nv), False, "barrier", "fast", "null-space"
+    )
+    step = pack(equality, active, nv)
+    writable = tree_kernel.solve_packed(step, config)
+    for name in ("A", "r", "eq_start", "rows", "rates", "levels", "sides"):
+        getattr(step, name).setflags(write=False)
+    read_only = tree_kernel.solve_packed(step, config)
+    assert read_only.flags == writable.flags and read_only.evaluated == writable.evaluated
+    assert np.array_equal(read_only.zeta, writable.zeta)
+
+
 def _perturbed(equality, active, rng, relative=1e-15):
     """The rows and rates times (1 + relative * N(0, 1)): the problem's own round-off."""
 
