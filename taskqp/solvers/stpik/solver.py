@@ -41,7 +41,7 @@ from taskqp.solvers.report import STPIKReport
 from taskqp.solvers.safety import OneStepSafety
 from taskqp.solvers.stpik import kernels, tree_kernel
 from taskqp.solvers.stpik.levels import Block, LevelRecursion
-from taskqp.solvers.stpik.packed import pack
+from taskqp.solvers.stpik.packed import PackedStep, pack
 from taskqp.solvers.stpik.saturation import SATURATIONS, over_limits, saturate_in_null_space, uniform_scale
 from taskqp.solvers.stpik.tree import (
     ADMISSIBILITY,
@@ -157,6 +157,28 @@ class STPIK:
         self._compiled_configs[n_levels] = config
         return config
 
+    def _search_compiled(self, equality, active, packed: PackedStep | None = None) -> tuple | None:
+        """The compiled search + saturation (:func:`tree_kernel.solve_packed`) of a step, as
+        :func:`search_and_saturate` returns it; None when it does not cover the step (no
+        compiled configuration, or no set-based task active: then packing costs more than the
+        recursion's few compiled level calls). ``packed``: the step already packed (a compiled
+        evaluation's), else packed here from ``equality`` and ``active``."""
+        config = self._compiled_config(len(equality)) if active else None
+        if config is None or not tree_kernel.covers(len(equality), len(active), config):
+            return None
+        result = tree_kernel.solve_packed(packed or pack(equality, active, self.robot.nv), config)
+        if not result.finite:
+            raise SolverError(_NOT_FINITE)
+        return (
+            result.flags,
+            result.damping,
+            result.evaluated,
+            result.admissible,
+            result.zeta,
+            result.held,
+            result.scale,
+        )
+
     def _weigh(self, evaluation) -> tuple[Sequence[Block], Sequence[ActiveRow]]:
         """The equality blocks per level and the active rows, in y coordinates (Eq. 2.41)."""
         active = evaluation.active_rows
@@ -185,22 +207,9 @@ class STPIK:
         start = time.perf_counter()
         evaluation = self._evaluator.evaluate(state, t)
         equality, active = self._weigh(evaluation)
-        # with no active set-based task there is no tree: packing costs more than the
-        # recursion's few compiled level calls, so that case stays on the level kernel alone
-        config = self._compiled_config(len(equality)) if active else None
-        if config is not None and tree_kernel.covers(len(equality), len(active), config):
-            result = tree_kernel.solve_packed(pack(equality, active, self.robot.nv), config)
-            if not result.finite:
-                raise SolverError(_NOT_FINITE)
-            flags, damping, evaluated, admissible = (
-                result.flags,
-                result.damping,
-                result.evaluated,
-                result.admissible,
-            )
-            zeta, held, scale = result.zeta, result.held, result.scale
-        else:
-            flags, damping, evaluated, admissible, zeta, held, scale = search_and_saturate(
+        found = self._search_compiled(equality, active)
+        if found is None:
+            found = search_and_saturate(
                 self._recursion,
                 equality,
                 active,
@@ -210,6 +219,7 @@ class STPIK:
                 inverse_limits=self._inverse_limits,
                 w_inv_sqrt=self._w_inv_sqrt if self._weighted else None,
             )
+        flags, damping, evaluated, admissible, zeta, held, scale = found
         at_limit = tuple(np.flatnonzero(np.abs(zeta) * self._inverse_limits >= 1.0 - 1e-9).tolist())
         step = self.dt if dt is None else dt
         factor = 1.0
