@@ -3,9 +3,9 @@
 ``simulate(solver, state, duration)`` runs the solver every ``dt`` (10 ms default), integrates
 the state on SE(3) x R^n and logs task values, errors, activation and timings into arrays
 preallocated for the whole run. A solver that takes the control period (HQP's next-step
-constraints) is given the loop's ``dt``. When the solver raises, the steps logged so far are
-not lost: :class:`SimulationError` carries them (``err.log``), or with ``on_error="return"``
-the partial log comes back with ``log.error`` set.
+constraints, STPIK's one-step safety check) is given the loop's ``dt``. When the solver
+raises, the steps logged so far are not lost: :class:`SimulationError` carries them
+(``err.log``), or with ``on_error="return"`` the partial log comes back with ``log.error`` set.
 """
 
 from __future__ import annotations
@@ -169,7 +169,7 @@ def simulate(
     dt = as_scalar(dt, "dt", positive=True)
     if on_error not in ON_ERROR:
         raise TaskqpError(f"on_error must be one of {ON_ERROR}, got {on_error!r}")
-    if hasattr(solver, "use_control_period"):  # HQP: next-step constraints at the loop's period
+    if hasattr(solver, "use_control_period"):  # HQP's next-step constraints, STPIK's safety check
         solver.use_control_period(dt)
     steps = int(round(duration / dt))
     if steps < 1:

@@ -83,7 +83,7 @@ def make_solver(name: str, hierarchy: Hierarchy, dt: float, limits: np.ndarray):
     if name.startswith("hqp-"):
         return HQP(hierarchy, name.removeprefix("hqp-"), dt=dt, velocity_limits=limits)
     search, _, saturation = name.removeprefix("stpik-").partition("-")
-    return STPIK(hierarchy, search=search, saturation=saturation, velocity_limits=limits)
+    return STPIK(hierarchy, search=search, saturation=saturation, velocity_limits=limits, dt=dt)
 
 
 def _walls(robot, start, rng: np.random.Generator) -> list:

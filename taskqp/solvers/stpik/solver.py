@@ -31,7 +31,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from robots.validation import as_vector
+from robots.validation import as_scalar, as_vector
 from taskqp.errors import SolverError, TaskqpError
 from taskqp.hierarchy.levels import Hierarchy
 from taskqp.solvers.base import velocity_bounds
@@ -139,6 +139,17 @@ class STPIK:
         # the compiled search + saturation (tree_kernel) when the level kernel is on; per
         # number of levels its configuration, None when a level's damping is not covered
         self._compiled_configs: dict[int, tree_kernel.CompiledConfig | None] = {}
+
+    def use_control_period(self, dt: float) -> None:
+        """Take the control period of the loop running this solver (:func:`taskqp.simulate`
+        calls it): the one-step safety check then judges each step over ``dt`` unless
+        ``solve(..., dt=)`` says otherwise. Without the check (``safety_check=False``, the
+        thesis' STPIK) the control period changes nothing.
+
+        Args:
+            dt: the control period [s] (> 0).
+        """
+        self.dt = as_scalar(dt, "dt", positive=True)
 
     def _compiled_config(self, n_levels: int) -> tree_kernel.CompiledConfig | None:
         """The compiled step's configuration for ``n_levels`` levels, None for the Python path."""

@@ -75,3 +75,23 @@ def test_a_short_campaign_counts_every_solver(tmp_path):
         assert counts["runs"] == 4
         assert all(0 <= counts[key] <= 4 for key in campaign.COUNTS)
     assert any(name.endswith(".jsonl") for name in summary["files"])
+
+
+def test_stpik_in_simulate_checks_each_step_over_the_loop_period():
+    """Scene 34 of the 10,000-scene campaign (seed 0): the thesis' uniform scaling without the
+    one-step check deepens a task past its safety threshold (2.3e-5 in that run); STPIK built
+    without a dt takes the loop's from simulate and keeps every task no deeper than at the start."""
+    from taskqp import STPIK, simulate
+
+    def run(**options):
+        robot, start, hierarchy, _ = campaign.build_safety_hierarchy(34, 0)
+        limits = np.concatenate(([np.inf] * (robot.nv - robot.n_joints), robot.arm.velocity_limits))
+        solver = STPIK(hierarchy, saturation="scale", velocity_limits=limits, **options)
+        log = simulate(solver, start, 0.5, dt=0.01)
+        return solver, campaign.judge(log, limits)
+
+    _, verdict = run(safety_check=False)
+    assert verdict["safety_deepened"] and verdict["safety_depth_growth"] > 1e-5
+    checked, verdict = run()
+    assert checked.dt == 0.01
+    assert not verdict["safety_deepened"] and not verdict["physical_crossing"]
