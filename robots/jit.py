@@ -6,12 +6,22 @@
 plain Python function when numba is missing, so the kernels stay callable (slowly) and the
 Python reference paths stay usable. ``TASKQP_COMPILED=0`` in the environment turns the compiled
 paths off by default (:data:`COMPILED_BY_DEFAULT`).
+
+Stale caches: numba keys a function's cached machine code on its own source file only, but a
+kernel inlines the kernels it calls from other files (the tree search the level kernel, the
+IK-check loop both). Here every taskqp kernel's cache key also holds :data:`SOURCES_DIGEST`, a
+digest of every kernel source file of robots/, tasks/ and taskqp/ (those that contain
+``njit``), so editing any kernel recompiles its callers instead of loading stale code. Import
+this module before numba compiles anything (``kernels.py`` does).
 """
 
 from __future__ import annotations
 
+import hashlib
+import logging
 import os
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, TypeVar
 
 if os.environ.get("TASKQP_CACHE_DIR") and not os.environ.get("NUMBA_CACHE_DIR"):
@@ -23,6 +33,70 @@ except ImportError:  # pragma: no cover - numba is a dependency; the Python path
     numba = None  # type: ignore[assignment]
 
 F = TypeVar("F", bound=Callable[..., Any])
+
+_log = logging.getLogger(__name__)
+#: The folder holding the robots, tasks and taskqp packages.
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("robots", "tasks", "taskqp")
+
+
+def kernel_sources_digest(root: Path = ROOT, packages: tuple[str, ...] = PACKAGES) -> str:
+    """A digest of every kernel source file (a ``.py`` file containing ``njit``) of the packages.
+
+    Args:
+        root: the folder holding the packages.
+        packages: the package folders to scan.
+
+    Returns:
+        16 hex digits; it changes when a kernel file is edited, added or removed.
+    """
+    digest = hashlib.sha256()
+    for package in packages:
+        for path in sorted((root / package).rglob("*.py")):
+            data = path.read_bytes()
+            if b"njit" in data:
+                digest.update(path.relative_to(root).as_posix().encode() + b"\0" + data)
+    return digest.hexdigest()[:16]
+
+
+SOURCES_DIGEST = kernel_sources_digest()
+
+
+def _install_dependency_stamps() -> bool:
+    """Append :data:`SOURCES_DIGEST` to the cache key (numba's source stamp) of every function
+    defined under :data:`ROOT`'s packages; other libraries' numba caches are left as they are.
+
+    Returns:
+        False when this numba's caching internals are not the expected ones (then each
+        function's cache is keyed on its own file only, numba's default).
+    """
+    try:
+        from numba.core import caching
+
+        impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # type: ignore[attr-defined]  # <0.68
+        mixin = caching._SourceFileBackedLocatorMixin
+    except (ImportError, AttributeError):  # pragma: no cover - other numba versions
+        return False
+    ours = tuple(str(ROOT / package) + os.sep for package in PACKAGES)
+
+    def patched(base: type) -> type:
+        def get_source_stamp(self):
+            stamp = base.get_source_stamp(self)
+            return (stamp, SOURCES_DIGEST) if str(self._py_file).startswith(ours) else stamp
+
+        return type(f"Taskqp{base.__name__}", (base,), {"get_source_stamp": get_source_stamp})
+
+    if not getattr(impl, "_taskqp_stamped", False):
+        impl._locator_classes = [
+            patched(cls) if isinstance(cls, type) and issubclass(cls, mixin) else cls
+            for cls in impl._locator_classes
+        ]
+        impl._taskqp_stamped = True
+    return True
+
+
+if numba is not None and not _install_dependency_stamps():  # pragma: no cover
+    _log.warning("numba's cache internals changed: a kernel's cache may survive edits of its callees")
 
 #: Whether numba imports (the compiled paths can run at all).
 AVAILABLE = numba is not None

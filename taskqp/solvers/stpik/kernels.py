@@ -20,8 +20,10 @@ damping strategies whose factor depends on the level's singular values alone (``
 
 Caching: ``cache=True``; the compiled code is written next to this module (``__pycache__``)
 or, when ``$TASKQP_CACHE_DIR`` is set, under ``$TASKQP_CACHE_DIR/numba`` (numba's
-``NUMBA_CACHE_DIR``, set before numba is imported unless already set). A cold start compiles
-once per machine (see docs/performance.md for the measured cost), later runs load the cache.
+``NUMBA_CACHE_DIR``, set by :mod:`robots.jit` before numba is imported unless already set),
+keyed also on every kernel file's content (:data:`robots.jit.SOURCES_DIGEST`: an edit of this
+file recompiles the kernels that inline it). A cold start compiles once per machine (see
+docs/performance.md for the measured cost), later runs load the cache.
 
 Selection: :func:`enabled` (default on when numba imports; ``TASKQP_COMPILED=0`` in the
 environment turns it off) and the :func:`use_compiled` context manager; a
@@ -36,6 +38,7 @@ from collections.abc import Iterator
 
 import numpy as np
 
+import robots.jit  # noqa: F401  (the cache folder and the cache keys, before numba compiles)
 from taskqp.solvers.damping.base import (
     RANK_TOLERANCE,
     ConstantDamping,
@@ -50,9 +53,6 @@ MODE_NONE, MODE_CONSTANT, MODE_SINGULAR_REGION = 0, 1, 2
 FAST_PATH_CONDITION = 1e-3
 #: ... and, with the singular-region damping, s_min > epsilon (1 + FAST_PATH_MARGIN).
 FAST_PATH_MARGIN = 1e-6
-
-if os.environ.get("TASKQP_CACHE_DIR") and not os.environ.get("NUMBA_CACHE_DIR"):
-    os.environ["NUMBA_CACHE_DIR"] = os.path.join(os.environ["TASKQP_CACHE_DIR"], "numba")
 
 try:
     import numba

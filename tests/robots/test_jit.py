@@ -1,0 +1,36 @@
+"""robots.jit: a kernel's cache key follows every kernel source file, not only its own."""
+
+from pathlib import Path
+
+import pytest
+
+from robots import jit
+
+
+def _tree(root: Path) -> None:
+    (root / "robots").mkdir(parents=True)
+    (root / "taskqp").mkdir()
+    (root / "robots" / "kernel.py").write_text("from robots.jit import njit\n")
+    (root / "taskqp" / "plain.py").write_text("x = 1\n")
+
+
+def test_digest_follows_kernel_files_only(tmp_path: Path) -> None:
+    _tree(tmp_path)
+    packages = ("robots", "taskqp")
+    before = jit.kernel_sources_digest(tmp_path, packages)
+    (tmp_path / "taskqp" / "plain.py").write_text("x = 2\n")  # not a kernel file
+    assert jit.kernel_sources_digest(tmp_path, packages) == before
+    (tmp_path / "robots" / "kernel.py").write_text("from robots.jit import njit\n# edited\n")
+    edited = jit.kernel_sources_digest(tmp_path, packages)
+    assert edited != before
+    (tmp_path / "taskqp" / "new_kernel.py").write_text("njit\n")  # a kernel file added
+    assert jit.kernel_sources_digest(tmp_path, packages) != edited
+
+
+@pytest.mark.skipif(not jit.AVAILABLE, reason="numba is not installed")
+def test_taskqp_kernels_are_keyed_on_the_sources_digest() -> None:
+    from taskqp.solvers.stpik import kernels, tree_kernel
+
+    for dispatcher in (kernels._damping, tree_kernel._solve_step):
+        stamp = dispatcher._cache._impl.locator.get_source_stamp()
+        assert isinstance(stamp, tuple) and stamp[1] == jit.SOURCES_DIGEST
