@@ -12,6 +12,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robots import UVMS
+from taskqp.planning.ik_kernel import (
+    FAILED,
+    JOINT_LIMIT,
+    NOT_FINITE,
+    PAST_SAFETY,
+    CompiledCheck,
+    compile_check,
+    run_loop,
+)
 from taskqp.planning.scene import Scene
 from taskqp.planning.suite import TaskSuite, build_suite
 from taskqp.planning.trajectory import Trajectory
@@ -75,12 +84,21 @@ class IKCheck:
     """``IKCheck(robot, suite, config).run(trajectory, scene, q_start)`` -> :class:`IKCheckResult`.
 
     ``solver``: the registered solver name (:func:`taskqp.make_solver`) simulated, the thesis'
-    STPIK (fast search, "stpik-thesis") by default; it must report each task's error in ``task_errors``."""
+    STPIK (fast search, "stpik-thesis") by default; it must report each task's error in ``task_errors``.
+    ``compiled_loop``: run the whole loop in one numba call where :mod:`taskqp.planning.ik_kernel`
+    covers it (False: the Python loop, calling the solver step by step)."""
 
     def __init__(
-        self, robot: UVMS, suite: TaskSuite, config: IKCheckConfig | None = None, solver: str = "stpik-thesis"
+        self,
+        robot: UVMS,
+        suite: TaskSuite,
+        config: IKCheckConfig | None = None,
+        solver: str = "stpik-thesis",
+        *,
+        compiled_loop: bool = True,
     ) -> None:
         self.solver_name = solver
+        self.compiled_loop = compiled_loop
         self.robot = robot
         self.suite = suite
         self.config = config or IKCheckConfig()
@@ -103,28 +121,21 @@ class IKCheck:
         built = build_suite(self.robot, self.suite, scene, trajectory)
         solver: Solver = make_solver(self.solver_name, built.hierarchy, dt=cfg.dt)
         safety = {task.name: task for task in built.set_based()}
-        margins = {name: np.inf for name in safety}
         steps = int(np.ceil((trajectory.duration + cfg.settle) / cfg.dt)) + 1
         times = trajectory.t0 + cfg.dt * np.arange(steps)
         q_log = np.empty((steps, self.robot.n_joints))
         points_log = np.empty((steps, len(built.kinematics.points), 3))
-        state = self.robot.state(q=q_start)
-        max_error, failure = 0.0, None
-        allowed: dict[str, float] = {}
-        for k, t in enumerate(times):
-            built.refresh(state)
-            report = solver.solve(state, t)
-            q_log[k] = state.q
-            points_log[k] = built.kinematics.evaluate(state)[0]
-            error = report.task_errors[built.ee.name]
-            max_error = max(max_error, error if t <= trajectory.end_time else 0.0)
-            failure = self._failure(
-                report.task_errors, safety, margins, allowed, k == 0, state, error, t, trajectory
-            )
-            if failure is not None:
-                q_log, points_log, times = q_log[: k + 1], points_log[: k + 1], times[: k + 1]
-                break
-            state = self.robot.integrate(state, report.zeta, cfg.dt)
+        compiled = compile_check(self.robot, built, solver) if self.compiled_loop else None
+        outcome = (
+            self._run_compiled(compiled, trajectory, q_start, times, q_log, points_log)
+            if compiled is not None
+            else None
+        )
+        if outcome is None:
+            outcome = self._run_python(built, solver, safety, trajectory, q_start, times, q_log, points_log)
+        failure, k, max_error, margins, state = outcome
+        if failure is not None:
+            q_log, points_log, times = q_log[: k + 1], points_log[: k + 1], times[: k + 1]
         final_error = float(np.linalg.norm(trajectory.goal - self.robot.frame_pose(state)[0]))
         if failure is None and final_error > cfg.goal_tolerance:
             failure = (
@@ -149,6 +160,65 @@ class IKCheck:
             result.failure_position = trajectory(failure[1])[0].copy()
         result.time_s = time.perf_counter() - begin
         return result
+
+    def _run_python(self, built, solver, safety, trajectory, q_start, times, q_log, points_log):
+        """The loop in Python, the reference: (failure or None, its step, max tracking error,
+        margins, last state)."""
+        cfg = self.config
+        margins = {name: np.inf for name in safety}
+        state = self.robot.state(q=q_start)
+        max_error, failure = 0.0, None
+        allowed: dict[str, float] = {}
+        for k, t in enumerate(times):
+            built.refresh(state)
+            report = solver.solve(state, t)
+            q_log[k] = state.q
+            points_log[k] = built.kinematics.evaluate(state)[0]
+            error = report.task_errors[built.ee.name]
+            max_error = max(max_error, error if t <= trajectory.end_time else 0.0)
+            failure = self._failure(
+                report.task_errors, safety, margins, allowed, k == 0, state, error, t, trajectory
+            )
+            if failure is not None:
+                return failure, k, max_error, margins, state
+            state = self.robot.integrate(state, report.zeta, cfg.dt)
+        return None, len(times) - 1, max_error, margins, state
+
+    def _run_compiled(self, compiled: CompiledCheck, trajectory, q_start, times, q_log, points_log):
+        """The loop in one numba call (:mod:`taskqp.planning.ik_kernel`), the outcome as
+        :meth:`_run_python` gives it; None when a step needs the Python loop."""
+        cfg = self.config
+        desired, rates = trajectory.sample(times)
+        outcome, kind, index, value, logged, max_error, q = run_loop(
+            compiled,
+            np.asarray(q_start, dtype=float),
+            times,
+            desired,
+            rates,
+            trajectory.end_time,
+            self._lower,
+            self._upper,
+            cfg.dt,
+            cfg.tracking_tolerance,
+            cfg.violation_tolerance,
+            q_log,
+            points_log,
+        )
+        if outcome == NOT_FINITE:
+            return None
+        margins = {name: float(compiled.margins[i]) for name, i in compiled.safety_index.items()}
+        state = self.robot.state(q=q)
+        failure = None
+        if outcome == FAILED:
+            t = times[logged - 1]
+            if kind == PAST_SAFETY:
+                name = compiled.names[index]
+                failure = (f"{name} past its safety threshold by {value:.4f} at t = {t:.2f} s", t, name)
+            elif kind == JOINT_LIMIT:
+                failure = self._beyond_limit(index, value, t)
+            else:
+                failure = self._tracking(value, t)
+        return failure, logged - 1, float(max_error), margins, state
 
     def _failure(
         self,
@@ -180,15 +250,15 @@ class IKCheck:
         outside = np.flatnonzero((state.q < self._lower) | (state.q > self._upper))
         if outside.size:
             j = int(outside[0])
-            return (
-                f"joint q{j + 1} = {state.q[j]:.3f} rad beyond its mechanical limit at t = {t:.2f} s",
-                t,
-                f"q{j + 1}",
-            )
+            return self._beyond_limit(j, state.q[j], t)
         if t <= trajectory.end_time and ee_error > cfg.tracking_tolerance:
-            return (
-                f"tracking error {ee_error:.3f} m > {cfg.tracking_tolerance} m at t = {t:.2f} s",
-                t,
-                "tracking",
-            )
+            return self._tracking(ee_error, t)
         return None
+
+    @staticmethod
+    def _beyond_limit(j: int, q: float, t: float) -> tuple[str, float, str]:
+        return f"joint q{j + 1} = {q:.3f} rad beyond its mechanical limit at t = {t:.2f} s", t, f"q{j + 1}"
+
+    def _tracking(self, error: float, t: float) -> tuple[str, float, str]:
+        tolerance = self.config.tracking_tolerance
+        return f"tracking error {error:.3f} m > {tolerance} m at t = {t:.2f} s", t, "tracking"

@@ -146,6 +146,27 @@ class Trajectory:
             k
         ] + w * self.velocities[k + 1]
 
+    def sample(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """r(t) at many times, the formula of ``__call__`` vectorised (the same values, bit for bit).
+
+        Args:
+            times: (N,) times [s].
+
+        Returns:
+            (p_d (N, 3) [m], pdot_d (N, 3) [m/s]).
+        """
+        x = (np.asarray(times, dtype=float) - self.t0) / self.dt
+        last = self.positions.shape[0] - 1
+        inside = (x > 0.0) & (x < last)
+        k = np.where(inside, x, 0.0).astype(int)
+        w = (np.where(inside, x, 0.0) - k)[:, None]
+        below = np.minimum(k + 1, last)
+        desired = (1 - w) * self.positions[k] + w * self.positions[below]
+        rates = (1 - w) * self.velocities[k] + w * self.velocities[below]
+        desired[x <= 0.0], rates[x <= 0.0] = self.positions[0], 0.0
+        desired[x >= last], rates[x >= last] = self.positions[last], 0.0
+        return desired, rates
+
     def planned_q(self, t: float) -> np.ndarray:
         """The joint positions the IK-check planned (linear between its samples).
 
