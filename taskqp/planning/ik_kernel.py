@@ -31,6 +31,7 @@ import numpy as np
 
 from robots.chain import joint_poses
 from robots.jit import njit
+from taskqp.solvers.damping.base import RANK_TOLERANCE
 from taskqp.solvers.stpik import kernels, tree_kernel
 from taskqp.solvers.stpik.compiled_evaluation import CompiledEvaluation
 from taskqp.solvers.stpik.solver import STPIK
@@ -244,24 +245,30 @@ def _loop(
         )
         if status != 0:
             return NOT_FINITE, 0, 0, 0.0, k, max_error, q
-        zeta, _, _, _, _, _, _, _, _, solved = tree_kernel._solve_step(
-            A,
-            r,
-            eq_start,
-            rows[:n_active],
-            rates[:n_active],
-            levels[:n_active],
-            sides[:n_active],
-            modes,
-            limits_y,
-            inverse_limits,
-            w_inv_sqrt,
-            weighted,
-            rule,
-            search,
-            saturation,
-            0,
-        )
+        solved = -1
+        if n_active == 0:  # no tree: the recursion alone, as STPIK runs it (LevelRecursion.solve)
+            zeta, solved = _equality_only(
+                A, r, eq_start, modes, w_inv_sqrt, weighted, inverse_limits, saturation
+            )
+        if solved == -1:
+            zeta, _, _, _, _, _, _, _, _, solved = tree_kernel._solve_step(
+                A,
+                r,
+                eq_start,
+                rows[:n_active],
+                rates[:n_active],
+                levels[:n_active],
+                sides[:n_active],
+                modes,
+                limits_y,
+                inverse_limits,
+                w_inv_sqrt,
+                weighted,
+                rule,
+                search,
+                saturation,
+                0,
+            )
         if solved != 0:
             return NOT_FINITE, 0, 0, 0.0, k, max_error, q
         joint_poses(q, joints, geometry, R, p)
@@ -307,6 +314,58 @@ def _loop(
     return DONE, 0, 0, 0.0, times.shape[0], max_error, q
 
 
+def _equality_only(A, r, eq_start, modes, w_inv_sqrt, weighted, inverse_limits, saturation):
+    """A step with no active set-based task: the levels' recursion (Eq. 2.48) through the level
+    kernel as :meth:`LevelRecursion.solve` calls it, then the uniform scaling. Returns (zeta,
+    status): status 0, 1 when not finite, -1 when the null-space saturation would act (the
+    caller runs the tree kernel's step)."""
+    nv = A.shape[1]
+    n_levels = eq_start.shape[0] - 1
+    last = -1
+    for level in range(n_levels):
+        if eq_start[level + 1] > eq_start[level]:
+            last = level
+    y = np.zeros(nv)
+    N = np.eye(nv)
+    has_projector = False
+    for level in range(n_levels):
+        begin, end = eq_start[level], eq_start[level + 1]
+        if end == begin:
+            continue
+        need_projector = level != last
+        y_k, N_k, _, path = kernels._level_step(
+            A[begin:end],
+            r[begin:end],
+            y,
+            N,
+            has_projector,
+            int(modes[level, 0]),
+            modes[level, 1],
+            modes[level, 2],
+            need_projector,
+            RANK_TOLERANCE,
+            kernels.FAST_PATH_CONDITION,
+            kernels.FAST_PATH_MARGIN,
+        )
+        if path != 0:
+            y = y_k
+            if need_projector:
+                N = N_k
+                has_projector = True
+    zeta = y * w_inv_sqrt if weighted else y.copy()
+    if not np.isfinite(zeta.sum()):
+        return zeta, 1
+    ratio = 0.0
+    for c in range(nv):
+        ratio = max(ratio, abs(zeta[c]) * inverse_limits[c])
+    if ratio > 1.0 and saturation == 1:
+        return zeta, -1
+    if ratio > 1.0:
+        zeta = zeta * (1.0 / ratio)
+    return zeta, 0
+
+
+_equality_only = njit(_equality_only)
 _loop = njit(_loop)
 
 __all__ = ["DONE", "FAILED", "NOT_FINITE", "CompiledCheck", "compile_check", "run_loop"]
