@@ -1,5 +1,6 @@
-"""The IK-check's verdicts with STPIK's compiled level kernel and with the Python reference
-path, on random planning problems (experiments.planning.planner_scenes.random_problem): the
+"""The IK-check's verdicts compiled (the whole loop in one numba call, taskqp.planning.ik_kernel,
+on the compiled evaluation, search and level kernel) and on the pure Python reference path,
+on random planning problems (experiments.planning.planner_scenes.random_problem): the
 global planner run both ways from the same seed must try the same paths and reach the same
 verdict on each (a differing verdict would change the attempts that follow)."""
 
@@ -24,12 +25,15 @@ def verdicts(problems: int, *, seed: int = 0, ik_dt: float = 0.01) -> dict:
 
     Returns:
         {"problems", "checks" (IK-checks compared), "agree" (problems whose every verdict
-        agrees), "disagreements" (the differing problems' indices), "ms_compiled",
-        "ms_python" (median planning time per problem [ms])}.
+        agrees), "disagreements" (the differing problems' indices), "compiled_loops" (compiled
+        checks that ran the compiled loop), "ms_compiled", "ms_python" (median planning time
+        per problem [ms])}.
     """
     robot = jaco2()
     config = PlannerConfig(ik_check=replace(IKCheckConfig(), dt=ik_dt))
     planner = GlobalPlanner(robot, TaskSuite(), config)
+    planner.ik_check.warm_up()
+    start_loops = planner.ik_check.loops["compiled"]
     agree, checks, different = 0, 0, []
     times: dict[bool, list[float]] = {True: [], False: []}
     for k in range(problems):
@@ -50,6 +54,7 @@ def verdicts(problems: int, *, seed: int = 0, ik_dt: float = 0.01) -> dict:
         "checks": checks,
         "agree": agree,
         "disagreements": different,
+        "compiled_loops": planner.ik_check.loops["compiled"] - start_loops,
         "ms_compiled": float(np.median(times[True]) * 1e3),
         "ms_python": float(np.median(times[False]) * 1e3),
     }

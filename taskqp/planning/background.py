@@ -33,6 +33,7 @@ def _serve(robot_factory, suite, planner_config, replan_config, goal, requests, 
     try:
         planner = GlobalPlanner(robot_factory(), suite, planner_config)
         warm_up()  # load STPIK's compiled kernel now, not inside the first re-plan's timing
+        planner.ik_check.warm_up()  # and the IK-check's compiled loop
         initial = requests.get(timeout=INITIAL_TIMEOUT_S)
         replanner = Replanner(planner, goal, initial, replan_config)
         replies.put("ready")

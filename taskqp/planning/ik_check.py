@@ -21,9 +21,9 @@ from taskqp.planning.ik_kernel import (
     compile_check,
     run_loop,
 )
-from taskqp.planning.scene import Scene
+from taskqp.planning.scene import Scene, Workspace
 from taskqp.planning.suite import TaskSuite, build_suite
-from taskqp.planning.trajectory import Trajectory
+from taskqp.planning.trajectory import Trajectory, time_parametrise
 from taskqp.solvers.base import Solver, make_solver
 
 
@@ -86,7 +86,8 @@ class IKCheck:
     ``solver``: the registered solver name (:func:`taskqp.make_solver`) simulated, the thesis'
     STPIK (fast search, "stpik-thesis") by default; it must report each task's error in ``task_errors``.
     ``compiled_loop``: run the whole loop in one numba call where :mod:`taskqp.planning.ik_kernel`
-    covers it (False: the Python loop, calling the solver step by step)."""
+    covers it (False: the Python loop, calling the solver step by step); ``loops`` counts the
+    checks run each way ("compiled", "python")."""
 
     def __init__(
         self,
@@ -99,6 +100,7 @@ class IKCheck:
     ) -> None:
         self.solver_name = solver
         self.compiled_loop = compiled_loop
+        self.loops = {"compiled": 0, "python": 0}
         self.robot = robot
         self.suite = suite
         self.config = config or IKCheckConfig()
@@ -133,6 +135,9 @@ class IKCheck:
         )
         if outcome is None:
             outcome = self._run_python(built, solver, safety, trajectory, q_start, times, q_log, points_log)
+            self.loops["python"] += 1
+        else:
+            self.loops["compiled"] += 1
         failure, k, max_error, margins, state = outcome
         if failure is not None:
             q_log, points_log, times = q_log[: k + 1], points_log[: k + 1], times[: k + 1]
@@ -160,6 +165,14 @@ class IKCheck:
             result.failure_position = trajectory(failure[1])[0].copy()
         result.time_s = time.perf_counter() - begin
         return result
+
+    def warm_up(self) -> None:
+        """Load the compiled loop (numba's cache; compiled on its first use) with a short check
+        in free space, so that the first real check's time does not include it."""
+        q = np.clip(np.zeros(self.robot.n_joints), self._lower, self._upper)
+        start = self.robot.frame_pose(self.robot.state(q=q))[0]
+        trajectory = time_parametrise(np.array([start, start + [0.0, 0.0, 1e-3]]))
+        self.run(trajectory, Scene(Workspace(start - 10.0, start + 10.0)), q)
 
     def _run_python(self, built, solver, safety, trajectory, q_start, times, q_log, points_log):
         """The loop in Python, the reference: (failure or None, its step, max tracking error,

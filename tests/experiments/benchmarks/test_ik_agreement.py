@@ -12,3 +12,4 @@ def test_compiled_and_python_ik_checks_agree_on_random_problems():
     outcome = verdicts(3, seed=5, ik_dt=0.02)
     assert outcome["checks"] >= 3
     assert outcome["agree"] == outcome["problems"], outcome["disagreements"]
+    assert outcome["compiled_loops"] == outcome["checks"]  # every compiled check ran the compiled loop
