@@ -44,7 +44,8 @@ from tasks.compiled import (
     evaluate_activated,
 )
 
-#: ``outcome[0]`` of the loop: the check ran through / failed / a step it cannot finish.
+#: ``outcome[0]`` of the loop: the check ran through / failed / a step it cannot finish (a
+#: non-finite row or solution, more active tasks than the tree kernel's MAX_ACTIVE).
 DONE, FAILED, NOT_FINITE = 0, 1, 2
 #: ``outcome[1]`` of a failure: the kind, as IKCheck._failure reports them.
 PAST_SAFETY, JOINT_LIMIT, TRACKING = 1, 2, 3
@@ -87,8 +88,7 @@ def compile_check(robot, built, solver) -> CompiledCheck | None:
         return None
     n_levels = len(table.eq_start) - 1
     config = solver._compiled_config(n_levels)
-    n_set = len(table.set_based)
-    if config is None or not tree_kernel.covers(n_levels, n_set, config):
+    if config is None or not tree_kernel.covers(n_levels, 0, config):
         return None
     chain = evaluation.chain
     scratch = np.zeros(COLUMNS_FLOAT)
@@ -147,7 +147,7 @@ def run_loop(
         (outcome, kind, index, value, steps logged, max tracking error [m], final q (n,)):
         outcome DONE / FAILED / NOT_FINITE; for FAILED the kind (PAST_SAFETY: ``index`` the
         table index of the task, ``value`` its depth; JOINT_LIMIT: the joint and its position;
-        TRACKING: the error).
+        TRACKING: the error); NOT_FINITE: the Python loop must run the check.
     """
     check.margins[:] = np.inf
     return _loop(
@@ -243,7 +243,7 @@ def _loop(
             errors,
             active,
         )
-        if status != 0:
+        if status != 0 or n_active > tree_kernel.MAX_ACTIVE:
             return NOT_FINITE, 0, 0, 0.0, k, max_error, q
         solved = -1
         if n_active == 0:  # no tree: the recursion alone, as STPIK runs it (LevelRecursion.solve)
