@@ -98,7 +98,7 @@ def compile_check(robot, built, solver) -> CompiledCheck | None:
     point_joints = np.array([joint for joint, _ in frames], dtype=np.int64)
     point_offsets = np.array([offset for _, offset in frames]).reshape(-1, 3)
     safety = {task.name: i for i, task in enumerate(table.tasks) if isinstance(task, SetBasedTask)}
-    arguments = (chain.joints, chain.geometry, table.ints, table.floats, table.references)  # type: ignore[union-attr]
+    arguments: tuple = (chain.joints, chain.geometry, table.ints, table.floats, table.references)  # type: ignore[union-attr]
     arguments += (evaluation.weights, table.A, table.r, table.eq_start, table.rows, table.rates)
     arguments += (table.levels, table.sides, table.errors, table.active)
     arguments += (config.modes, config.limits_y, config.inverse_limits, config.w_inv_sqrt, config.weighted)
