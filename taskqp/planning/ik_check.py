@@ -25,6 +25,7 @@ from taskqp.planning.scene import Scene, Workspace
 from taskqp.planning.suite import TaskSuite, build_suite
 from taskqp.planning.trajectory import Trajectory, time_parametrise
 from taskqp.solvers.base import Solver, make_solver
+from taskqp.solvers.stpik import kernels
 
 
 @dataclass(frozen=True)
@@ -105,6 +106,7 @@ class IKCheck:
         self.suite = suite
         self.config = config or IKCheckConfig()
         self._lower, self._upper = robot.arm.lower, robot.arm.upper
+        self._tables: tuple[tuple, CompiledCheck | None] | None = None
 
     def run(self, trajectory: Trajectory, scene: Scene, q_start) -> IKCheckResult:
         """Simulate STPIK along a candidate trajectory (module doc).
@@ -120,20 +122,23 @@ class IKCheck:
         """
         cfg = self.config
         begin = time.perf_counter()
-        built = build_suite(self.robot, self.suite, scene, trajectory)
-        solver: Solver = make_solver(self.solver_name, built.hierarchy, dt=cfg.dt)
-        safety = {task.name: task for task in built.set_based()}
         steps = int(np.ceil((trajectory.duration + cfg.settle) / cfg.dt)) + 1
         times = trajectory.t0 + cfg.dt * np.arange(steps)
+        n_points = len(self.suite.points)
         q_log = np.empty((steps, self.robot.n_joints))
-        points_log = np.empty((steps, len(built.kinematics.points), 3))
-        compiled = compile_check(self.robot, built, solver) if self.compiled_loop else None
+        points_log = np.empty((steps, n_points, 3))
+        compiled = self._compiled(trajectory, scene)
         outcome = (
             self._run_compiled(compiled, trajectory, q_start, times, q_log, points_log)
             if compiled is not None
             else None
         )
+        ee_name = compiled.names[compiled.ee_index] if compiled is not None else ""
         if outcome is None:
+            built = build_suite(self.robot, self.suite, scene, trajectory)
+            ee_name = built.ee.name
+            solver: Solver = make_solver(self.solver_name, built.hierarchy, dt=cfg.dt)
+            safety = {task.name: task for task in built.set_based()}
             outcome = self._run_python(built, solver, safety, trajectory, q_start, times, q_log, points_log)
             self.loops["python"] += 1
         else:
@@ -146,7 +151,7 @@ class IKCheck:
             failure = (
                 f"goal not reached: end-effector {final_error:.3f} m from it after {cfg.settle} s",
                 times[-1],
-                built.ee.name,
+                ee_name,
             )
         result = IKCheckResult(
             ok=failure is None,
@@ -158,13 +163,31 @@ class IKCheck:
             plan_t=times,
             plan_q=q_log,
             plan_points=points_log,
-            point_names=tuple(built.kinematics.index),
+            point_names=self.suite.point_names(),
         )
         if failure is not None:
             result.failure_time, result.failure_task = float(failure[1]), failure[2]
             result.failure_position = trajectory(failure[1])[0].copy()
         result.time_s = time.perf_counter() - begin
         return result
+
+    def _compiled(self, trajectory: Trajectory, scene: Scene) -> CompiledCheck | None:
+        """The compiled loop's tables for this scene, or None (the Python loop runs).
+
+        They depend on the robot, suite, scene, solver and step only (r(t) is written at every
+        step), so they are kept for the next check of the same scene object (the attempts of a
+        plan, the plans of a benchmark)."""
+        if not (self.compiled_loop and kernels.enabled()):
+            return None
+        key = (scene, self.suite, self.config, self.solver_name)
+        cached = self._tables
+        if cached is not None and all(a is b for a, b in zip(cached[0], key)):
+            return cached[1]
+        built = build_suite(self.robot, self.suite, scene, trajectory)
+        solver = make_solver(self.solver_name, built.hierarchy, dt=self.config.dt)
+        compiled = compile_check(self.robot, built, solver)
+        self._tables = (key, compiled)
+        return compiled
 
     def warm_up(self) -> None:
         """Load the compiled loop (numba's cache; compiled on its first use) with a short check

@@ -200,3 +200,16 @@ def test_trajectory_sample_equals_its_call(arm):
     for k, t in enumerate(times):
         p, v = r(t)
         assert np.array_equal(desired[k], p) and np.array_equal(rates[k], v)
+
+
+def test_tables_kept_per_scene_give_fresh_results(arm):
+    """One IKCheck over two scenes and trajectories in turn (its tables kept for the last
+    scene, rebuilt for a new one) gives what the Python loop gives each time."""
+    start = end_effector(arm, READY_POSE)
+    near = Scene(OPEN.workspace, (Sphere("near", start + [0.0, 0.25, 0.0], 0.05),))
+    check = IKCheck(arm, TaskSuite())
+    python = IKCheck(arm, TaskSuite(), compiled_loop=False)
+    for scene, end in ((near, [0.0, 0.2, 0.0]), (near, [0.0, -0.1, 0.05]), (OPEN, [0.0, 0.2, 0.0])):
+        r = _line(start, start + end)
+        _assert_same(check.run(r, scene, READY_POSE), python.run(r, scene, READY_POSE))
+    assert check.loops == {"compiled": 3, "python": 0}
