@@ -190,6 +190,14 @@ def solve_packed(step: PackedStep, config: CompiledConfig, memo_capacity: int = 
 # --- the compiled functions (plain Python below, compiled when numba imports) ---------------
 
 
+def _dot(a, b):
+    """a . b by a loop (BLAS' call overhead exceeds the work at these sizes)."""
+    total = 0.0
+    for i in range(a.shape[0]):
+        total += a[i] * b[i]
+    return total
+
+
 def _popcount(mask):
     count = 0
     while mask:
@@ -238,6 +246,25 @@ def _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv):
             v[i] = rates[k]
             i += 1
     return J, v, m
+
+
+def _solve_level(J, v, y, N, has_projector, modes, level, need, tolerances):
+    """The level kernel on level ``level``'s rows with its damping mode (kernels._level_step)."""
+    rank_tol, condition, margin = tolerances
+    return kernels._level_step(
+        J,
+        v,
+        y,
+        N,
+        has_projector,
+        int(modes[level, 0]),
+        modes[level, 1],
+        modes[level, 2],
+        need,
+        rank_tol,
+        condition,
+        margin,
+    )
 
 
 def _new_memo(nv, width, n_levels, act_start, j, capacity):
@@ -299,7 +326,6 @@ def _memo_leaf(mask, memo, problem):
     reused, the levels below are computed and remembered. Returns the leaf's node index."""
     node_y, node_Ni, node_has, node_damp, node_nd, Ns, t_level, t_key, t_node, counts, prefix = memo
     A, r, eq_start, rows, rates, act_start, modes, last, tolerances = problem
-    rank_tol, condition, margin = tolerances
     n_levels = eq_start.shape[0] - 1
     nv = node_y.shape[1]
     cap_nodes, cap_projectors = node_y.shape[0] - 2, Ns.shape[0] - 2
@@ -315,19 +341,8 @@ def _memo_leaf(mask, memo, problem):
         if m > 0:
             need = level < last
             parent_N = node_Ni[node]
-            y_k, N_k, lam, path = kernels._level_step(
-                J,
-                v,
-                node_y[node],
-                Ns[parent_N],
-                node_has[node],
-                int(modes[level, 0]),
-                modes[level, 1],
-                modes[level, 2],
-                need,
-                rank_tol,
-                condition,
-                margin,
+            y_k, N_k, lam, path = _solve_level(
+                J, v, node_y[node], Ns[parent_N], node_has[node], modes, level, need, tolerances
             )
             if full:  # scratch: the slot the parent does not use
                 child = cap_nodes if node != cap_nodes else cap_nodes + 1
@@ -364,9 +379,9 @@ def _check(y, judge):
     ``judge`` = (rows, outward, allowance, row norms, rule)."""
     rows, outward, allowance, row_norms, rule = judge
     pushed = np.int64(0)
-    y_norm = np.sqrt(np.dot(y, y))
+    y_norm = np.sqrt(_dot(y, y))
     for k in range(rows.shape[0]):
-        rate = outward[k] * np.dot(rows[k], y)
+        rate = outward[k] * _dot(rows[k], y)
         if rule == 0:  # RULE_THESIS
             out = rate > 0.0
         else:
@@ -392,7 +407,7 @@ def _visit(mask, memo, problem, judge, seen):
     seen_mask[n] = mask
     seen_pushed[n] = pushed
     seen_ok[n] = pushed == 0
-    seen_norm[n] = np.sqrt(np.dot(y, y))
+    seen_norm[n] = np.sqrt(_dot(y, y))
     seen_y[n, :] = y
     seen_damp[n, :] = memo[3][leaf]
     seen_nd[n] = memo[4][leaf]
@@ -467,7 +482,7 @@ def _search_exhaustive(memo, problem, judge):
         y = memo[0][leaf]
         if _check(y, judge) != 0:
             continue
-        norm = np.sqrt(np.dot(y, y))
+        norm = np.sqrt(_dot(y, y))
         on = _popcount(mask)
         if _better(norm, on, best_norm, best_on, has_best, rule, _TIE):
             has_best, best_norm, best_on, best_mask = True, norm, on, mask
@@ -594,7 +609,7 @@ def _solve_step(
     for k in range(j):
         outward[k] = 1.0 if sides[k] == _UPPER else -1.0
         allowance[k] = max(outward[k] * rates[k], 0.0)
-        row_norms[k] = np.sqrt(np.dot(rows[k], rows[k]))
+        row_norms[k] = np.sqrt(_dot(rows[k], rows[k]))
     width = max(n_levels, 1)
     problem = (A, r, eq_start, rows, rates, act_start, modes, last, (_RANK_TOLERANCE, _CONDITION, _MARGIN))
     judge = (rows, outward, allowance, row_norms, rule)
@@ -668,7 +683,6 @@ def _solve_step(
 def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv_sqrt, weighted, judge):
     """``saturation.saturate_in_null_space`` with ``no_further_out``: (zeta, held sorted)."""
     A, r, eq_start, rows, rates, act_start, modes, _, tolerances = problem
-    rank_tol, condition, margin = tolerances
     _, outward, allowance, row_norms, rule = judge
     nv = limits_y.shape[0]
     j = rows.shape[0]
@@ -677,7 +691,7 @@ def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv
     bound = np.empty(j)
     for k in range(j):
         a_k = allowance[k] if rule == 1 else 0.0
-        bound[k] = max(outward[k] * np.dot(rows[k], reference), a_k)
+        bound[k] = max(outward[k] * _dot(rows[k], reference), a_k)
     last = -1  # the last level with rows on this branch
     for level in range(n_levels):
         m = eq_start[level + 1] - eq_start[level]
@@ -715,20 +729,7 @@ def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv
             if m == 0:
                 continue
             need = level != last
-            y_k, N_k, _, path = kernels._level_step(
-                J,
-                v,
-                y,
-                N,
-                has_projector,
-                int(modes[level, 0]),
-                modes[level, 1],
-                modes[level, 2],
-                need,
-                rank_tol,
-                condition,
-                margin,
-            )
+            y_k, N_k, _, path = _solve_level(J, v, y, N, has_projector, modes, level, need, tolerances)
             if path != 0:
                 y = y_k
                 if need:
@@ -736,11 +737,11 @@ def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv
         zeta = y * w_inv_sqrt if weighted else y
         if not np.isfinite(zeta.sum()):
             break
-        y_norm = np.sqrt(np.dot(y, y))
+        y_norm = np.sqrt(_dot(y, y))
         accepted = True
         for k in range(j):
             tolerance = _RATE_TOLERANCE * (row_norms[k] * y_norm + abs(bound[k])) + _RATE_FLOOR
-            if not outward[k] * np.dot(rows[k], y) <= bound[k] + tolerance:
+            if not outward[k] * _dot(rows[k], y) <= bound[k] + tolerance:
                 accepted = False
                 break
         if not accepted:
@@ -755,12 +756,14 @@ _RATE_TOLERANCE, _RATE_FLOOR, _TIE, _UPPER = RATE_TOLERANCE, RATE_FLOOR, NORM_TI
 
 if kernels.numba is not None:
     _njit = kernels.numba.njit(cache=True, fastmath=False, nogil=True)
+    _dot = _njit(_dot)
     _popcount = _njit(_popcount)
     _better = _njit(_better)
     _comb = _njit(_comb)
     _level_rows = _njit(_level_rows)
     _check = _njit(_check)
     _new_memo = _njit(_new_memo)
+    _solve_level = _njit(_solve_level)
     _slot = _njit(_slot)
     _memo_leaf = _njit(_memo_leaf)
     _visit = _njit(_visit)
