@@ -193,8 +193,9 @@ EXPERIMENT = Experiment(
         Option("seed", int, 1, "seed of the initial plan (OMPL's RNG)"),
         Option("clock", str, "simulated", "local-loop clock: simulated (deterministic) or realtime"),
         Option("duration", float, 0.0, "length of the run [s] (0: 1.6 x the initial trajectory + 4 s)"),
-        # 0.1 s, not the library's 10 ms: at 10 ms a re-plan takes ~0.7 s on the 2-core machine and
-        # the background planner's replies come too late for this run (docs/performance.md)
+        # 0.1 s, not the library's 10 ms, keeps this run's summary as before; with the compiled
+        # IK-check loop a 10 ms re-plan takes ~30-60 ms and the run reaches its goal at 10 ms too
+        # (docs/performance.md)
         Option("ik_dt", float, 0.1, "IK-check simulation step [s] (0.01: the thesis' control step)"),
         Option(
             "optimise", bool, True, "let the background planner optimise the path when nothing is violated"
