@@ -21,6 +21,10 @@ fixed-base robot whose configuration is its joint vector, a hierarchy :class:`Co
 covers with its damping covered by the tree kernel. Anything else, numba missing or the
 compiled paths off (``TASKQP_COMPILED=0``, ``kernels.use_compiled(False)``) runs the Python
 loop, the reference; so does a step the kernel cannot finish (a non-finite row or solution).
+
+numba caches the loop with its callees' code inlined but checks only this file: after editing
+a callee's module (tasks/compiled.py, robots/chain.py, the STPIK kernels) delete
+``__pycache__/ik_kernel.*.nb*``.
 """
 
 from __future__ import annotations
