@@ -167,19 +167,21 @@ def test_stpik_compiled_on_bench_problem_c(search):
         for rule in ("barrier", "thesis"):
             solver = STPIK(hierarchy, search=search, admissibility=rule)
             report = solver.solve(state)
-            assert solver._compiled_config(len(solver._evaluator.evaluate(state, 0.0).equality)) is not None
-            evaluation = solver._evaluator.evaluate(state, 0.0)
+            # the evaluation STPIK itself uses (compiled where covered: a zero rate there may be
+            # 1e-16 in the Python evaluator's, which the thesis rule does not tolerate)
+            equality, active_rows, *_ = solver._evaluate(state, 0.0)
+            assert solver._compiled_config(len(equality)) is not None
             python = search_and_saturate(
                 solver._recursion,
-                evaluation.equality,
-                evaluation.active_rows,
+                equality,
+                active_rows,
                 search=search,
                 admissibility=rule,
                 saturation=solver.saturation,
                 inverse_limits=solver._inverse_limits,
                 w_inv_sqrt=None,
             )
-            names = tuple(a.name for a, on in zip(evaluation.active_rows, python[0]) if on)
+            names = tuple(a.name for a, on in zip(active_rows, python[0]) if on)
             assert report.branch == names
             assert report.branches_evaluated == python[2]
             assert report.held_at_limit == python[5]
