@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robots import UVMS
+from robots.validation import as_vector
 from taskqp.planning.ik_kernel import (
     FAILED,
     JOINT_LIMIT,
@@ -122,6 +123,7 @@ class IKCheck:
         """
         cfg = self.config
         begin = time.perf_counter()
+        q_start = as_vector(q_start, self.robot.n_joints, "q_start")  # the compiled loop does not check
         steps = int(np.ceil((trajectory.duration + cfg.settle) / cfg.dt)) + 1
         times = trajectory.t0 + cfg.dt * np.arange(steps)
         n_points = len(self.suite.points)

@@ -213,3 +213,13 @@ def test_tables_kept_per_scene_give_fresh_results(arm):
         r = _line(start, start + end)
         _assert_same(check.run(r, scene, READY_POSE), python.run(r, scene, READY_POSE))
     assert check.loops == {"compiled": 3, "python": 0}
+
+
+def test_a_wrong_start_is_refused_before_the_loop(arm):
+    """q_start of the wrong length raises TaskqpError naming it (the compiled loop does not
+    check its arrays)."""
+    from taskqp.errors import TaskqpError
+
+    start = end_effector(arm, READY_POSE)
+    with pytest.raises(TaskqpError, match="q_start"):
+        IKCheck(arm, TaskSuite()).run(_line(start, start + [0.0, 0.1, 0.0]), OPEN, READY_POSE[:5])
