@@ -105,9 +105,11 @@ def compile_check(robot, built, solver) -> CompiledCheck | None:
     arguments: tuple = (chain.joints, chain.geometry, table.ints, table.floats, table.references)  # type: ignore[union-attr]
     arguments += (evaluation.weights, table.A, table.r, table.eq_start, table.rows, table.rates)
     arguments += (table.levels, table.sides, table.errors, table.active)
-    arguments += (config.modes, config.limits_y, config.inverse_limits, config.w_inv_sqrt, config.weighted)
-    arguments += (tree_kernel._RULES[config.admissibility], tree_kernel._SEARCHES[config.search])
-    arguments += (tree_kernel._SATURATIONS[config.saturation],)
+    # the tree kernel's configuration, one tuple in the order _solve_step takes it
+    step_config = (config.modes, config.limits_y, config.inverse_limits, config.w_inv_sqrt, config.weighted)
+    step_config += (tree_kernel._RULES[config.admissibility], tree_kernel._SEARCHES[config.search])
+    step_config += (tree_kernel._SATURATIONS[config.saturation],)
+    arguments += (step_config,)
     return CompiledCheck(
         arguments,
         table.tasks.index(built.ee),
@@ -207,15 +209,9 @@ def _loop(
     sides,
     errors,
     active,
-    modes,
-    limits_y,
-    inverse_limits,
-    w_inv_sqrt,
-    weighted,
-    rule,
-    search,
-    saturation,
+    step_config,
 ):
+    modes, limits_y, inverse_limits, w_inv_sqrt, weighted, rule, search, saturation = step_config
     n = q_start.shape[0]
     nj = joints.shape[0]
     R = np.empty((nj, 3, 3))
