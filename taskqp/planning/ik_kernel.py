@@ -106,9 +106,16 @@ def compile_check(robot, built, solver) -> CompiledCheck | None:
     arguments += (evaluation.weights, table.A, table.r, table.eq_start, table.rows, table.rates)
     arguments += (table.levels, table.sides, table.errors, table.active)
     # the tree kernel's configuration, one tuple in the order _solve_step takes it
-    step_config = (config.modes, config.limits_y, config.inverse_limits, config.w_inv_sqrt, config.weighted)
-    step_config += (tree_kernel._RULES[config.admissibility], tree_kernel._SEARCHES[config.search])
-    step_config += (tree_kernel._SATURATIONS[config.saturation],)
+    step_config = (
+        config.modes,
+        config.limits_y,
+        config.inverse_limits,
+        config.w_inv_sqrt,
+        config.weighted,
+        tree_kernel._RULES[config.admissibility],
+        tree_kernel._SEARCHES[config.search],
+        tree_kernel._SATURATIONS[config.saturation],
+    )
     arguments += (step_config,)
     return CompiledCheck(
         arguments,
