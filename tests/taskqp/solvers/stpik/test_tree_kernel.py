@@ -115,12 +115,15 @@ def test_compiled_step_with_a_small_tree_memo():
     """With room for only 3 remembered nodes the searches recompute (the scratch slots) and
     still equal the Python path."""
     rng = np.random.default_rng(19)
+    overflowed = 0
     for trial in range(40):
         situation = _situation(rng, j=4 + trial % 7)
         rule = ("barrier", "thesis")[trial % 2]
         search = ("fast", "fast", "exhaustive", "exhaustive")[trial % 4]
         compiled, python = _both(*situation, search, rule, "null-space", capacity=3)
-        _agree(compiled, python, 1e-12)
+        _agree(compiled, python, 1e-12)  # asserts flags, counts, held joints, zeta, damping
+        overflowed += compiled.evaluated > 3  # more leaves than remembered nodes: slots reused
+    assert overflowed >= 10
 
 
 def test_read_only_packed_step():
