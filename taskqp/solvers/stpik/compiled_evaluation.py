@@ -31,7 +31,7 @@ from robots.state import State
 from taskqp.hierarchy.levels import Hierarchy
 from taskqp.solvers.evaluation import ActiveRow
 from taskqp.solvers.stpik.levels import Block
-from taskqp.solvers.stpik.packed import PackedStep, unpack
+from taskqp.solvers.stpik.packed import SIDE_NAMES, PackedStep, unpack
 from tasks import ObstacleDistance, SetBasedTask
 from tasks.compiled import (
     COLUMNS_FLOAT,
@@ -49,7 +49,6 @@ from tasks.geometry import Obstacle
 from tasks.references import Constant
 
 _REVISION = attrgetter("revision")
-_SIDES = {1: "upper", -1: "lower"}
 
 
 @dataclass(slots=True)
@@ -68,7 +67,7 @@ class CompiledStep:
     active_rows: tuple[ActiveRow, ...]
 
 
-class _Table:
+class TaskTable:
     """The enabled tasks of one hierarchy version as arrays, and the buffers of their outputs."""
 
     def __init__(self, levels: list[list], nv: int) -> None:
@@ -196,14 +195,14 @@ class CompiledEvaluation:
         w = np.ones(self.nv) if weights_inv_sqrt is None else np.asarray(weights_inv_sqrt, dtype=float)
         self.weights = np.ascontiguousarray(w)
         self._version = -1
-        self._table: _Table | None = None
+        self._table: TaskTable | None = None
 
-    def table(self) -> _Table | None:
+    def table(self) -> TaskTable | None:
         """The current task table (rebuilt after a hierarchy change, its parameters re-read
         after a replaced gain, threshold or reference); None when the hierarchy is not covered."""
         table = self._table
         if self._version != self.hierarchy.version:
-            table = _Table(self.hierarchy.enabled_levels(), self.nv) if self.chain is not None else None
+            table = TaskTable(self.hierarchy.enabled_levels(), self.nv) if self.chain is not None else None
             self._table = table = table if table is not None and table.supported else None
             if table is not None:
                 chain = self.chain  # the kernel's arguments after the configuration, in its order
@@ -220,6 +219,26 @@ class CompiledEvaluation:
         """Whether the hierarchy as it stands is evaluated compiled."""
         return self.table() is not None
 
+    def prepare(self, state, t: float = 0.0) -> TaskTable | None:
+        """The table ready for a step at (state, t): current, its moving references and
+        per-step shapes refreshed at t; None where the Python evaluator must run (the
+        hierarchy not covered, a reference or shape that cannot be written, not this robot's
+        state).
+
+        Args:
+            state: the robot state.
+            t: time [s] on the references' clock.
+
+        Returns:
+            The table (its ``arguments`` are the kernel's after the configuration), or None.
+        """
+        table = self.table()
+        if table is None or (table.dynamic and not table.refresh(t)):
+            return None
+        if type(state) is not State or state.configuration.shape[0] != self._nq:
+            return None  # not this robot's state: the Python path raises its TaskqpError
+        return table
+
     def evaluate_packed(self, state, t: float = 0.0) -> CompiledStep | None:
         """Every enabled task at a state, compiled.
 
@@ -231,11 +250,9 @@ class CompiledEvaluation:
             The :class:`CompiledStep`, or None: run the Python evaluator instead (not covered,
             a non-finite value, the Euler singularity).
         """
-        table = self.table()
-        if table is None or (table.dynamic and not table.refresh(t)):
+        table = self.prepare(state, t)
+        if table is None:
             return None
-        if type(state) is not State or state.configuration.shape[0] != self._nq:
-            return None  # not this robot's state: the Python path raises its TaskqpError
         n_active, status = evaluate_activated(state.configuration, *table.arguments)
         if status != OK:
             return None
@@ -253,7 +270,7 @@ class CompiledEvaluation:
             table.sides[:n_active],
         )
         active_names = tuple([names[i] for i in table.active[:n_active].tolist()])
-        sides = [_SIDES[s] for s in packed.sides.tolist()]
+        sides = [SIDE_NAMES[s] for s in packed.sides.tolist()]
         return CompiledStep(
             packed,
             errors,
@@ -264,4 +281,4 @@ class CompiledEvaluation:
         )
 
 
-__all__ = ["CompiledEvaluation", "CompiledStep"]
+__all__ = ["CompiledEvaluation", "CompiledStep", "TaskTable"]

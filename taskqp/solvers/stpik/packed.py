@@ -22,6 +22,8 @@ from tasks import Side
 
 #: ``sides`` entries: the bound crossed (+1 upper, -1 lower).
 UPPER, LOWER = 1, -1
+#: The sides' names as reports give them (``Evaluation.active``).
+SIDE_NAMES = {UPPER: "upper", LOWER: "lower"}
 
 
 @dataclass(slots=True)
@@ -109,4 +111,4 @@ def unpack(step: PackedStep, names: Sequence[str] | None = None) -> tuple[list[B
     return equality, active
 
 
-__all__ = ["LOWER", "UPPER", "PackedStep", "pack", "unpack"]
+__all__ = ["LOWER", "SIDE_NAMES", "UPPER", "PackedStep", "pack", "unpack"]

@@ -39,10 +39,11 @@ from taskqp.solvers.damping.base import DampingStrategy, default_damping
 from taskqp.solvers.evaluation import ActiveRow, Evaluator
 from taskqp.solvers.report import STPIKReport
 from taskqp.solvers.safety import OneStepSafety
-from taskqp.solvers.stpik import kernels, tree_kernel
+from taskqp.solvers.stpik import fused, kernels, tree_kernel
 from taskqp.solvers.stpik.compiled_evaluation import CompiledEvaluation
+from taskqp.solvers.stpik.fused import AT_LIMIT
 from taskqp.solvers.stpik.levels import Block, LevelRecursion
-from taskqp.solvers.stpik.packed import PackedStep, pack
+from taskqp.solvers.stpik.packed import SIDE_NAMES, PackedStep, pack
 from taskqp.solvers.stpik.saturation import SATURATIONS, over_limits, saturate_in_null_space, uniform_scale
 from taskqp.solvers.stpik.tree import (
     ADMISSIBILITY,
@@ -139,6 +140,11 @@ class STPIK:
         # the compiled search + saturation (tree_kernel) when the level kernel is on; per
         # number of levels its configuration, None when a level's damping is not covered
         self._compiled_configs: dict[int, tree_kernel.CompiledConfig | None] = {}
+        #: whether a covered step runs as one compiled call (taskqp.solvers.stpik.fused); False:
+        #: the evaluation and the search as separate compiled calls (bitwise the same results)
+        self.fused = True
+        # the fused step of the current task table (rebuilt with the table)
+        self._fused_step: fused.FusedStep | None = None
 
     def use_control_period(self, dt: float) -> None:
         """Take the control period of the loop running this solver (:func:`taskqp.simulate`
@@ -243,6 +249,10 @@ class STPIK:
                 is not finite.
         """
         start = time.perf_counter()
+        fused = self._solve_fused(state, t)
+        if fused is not None:
+            zeta, fields = fused
+            return self._report(state, zeta, dt, start, fields)
         equality, active, active_names, task_errors, packed = self._evaluate(state, t)
         found = self._search_compiled(equality, active, packed)
         if found is None:
@@ -257,31 +267,77 @@ class STPIK:
                 w_inv_sqrt=self._w_inv_sqrt if self._weighted else None,
             )
         flags, damping, evaluated, admissible, zeta, held, scale = found
-        at_limit = tuple(np.flatnonzero(np.abs(zeta) * self._inverse_limits >= 1.0 - 1e-9).tolist())
+        fields = {
+            "active": active_names,
+            "branch": tuple(a.name for a, on in zip(active, flags) if on),
+            "branches_evaluated": evaluated,
+            "admissible": admissible,
+            "task_errors": task_errors,
+            "damping": damping,
+            "scale": scale,
+            "held_at_limit": held,
+            "at_limit": tuple(np.flatnonzero(np.abs(zeta) * self._inverse_limits >= AT_LIMIT).tolist()),
+        }
+        return self._report(state, zeta, dt, start, fields)
+
+    def _solve_fused(self, state, t: float) -> tuple[np.ndarray, dict] | None:
+        """The step before the safety check in one compiled call (:mod:`taskqp.solvers.stpik.fused`):
+        (zeta, the report's fields), or None where it does not cover the step (the evaluation
+        or the search not compiled for this hierarchy, a fault the Python path must name, more
+        active tasks than the compiled search's flags hold).
+
+        Raises:
+            SolverError: the solution is not finite.
+        """
+        table = self._compiled.prepare(state, t) if self._compiled is not None and self.fused else None
+        if table is None:
+            return None
+        step = self._fused_step
+        if step is None or step.table is not table:
+            config = self._compiled_config(table.eq_start.shape[0] - 1)
+            if config is None or not kernels.available():
+                return None
+            step = self._fused_step = fused.FusedStep(table, config)
+        n, _, status, mask, evaluated, admissible, n_damping, n_held, n_at_limit, scale = step(
+            state.configuration
+        )
+        if status == tree_kernel.STATUS_NOT_FINITE:
+            raise SolverError(_NOT_FINITE)
+        if status != tree_kernel.STATUS_OK:
+            return None
+        names = table.names
+        if n:
+            active_names = [names[i] for i in table.active[:n].tolist()]
+            active = tuple(zip(active_names, [SIDE_NAMES[side] for side in table.sides[:n].tolist()]))
+            branch = tuple([name for k, name in enumerate(active_names) if (mask >> k) & 1])
+        else:
+            active, branch = (), ()
+        return step.zeta.copy(), {
+            "active": active,
+            "branch": branch,
+            "branches_evaluated": evaluated,
+            "admissible": admissible,
+            "task_errors": dict(zip(names, table.errors.tolist())),
+            "damping": tuple(step.damping[:n_damping].tolist()),
+            "scale": scale,
+            "held_at_limit": tuple(step.held[:n_held].tolist()) if n_held else (),
+            "at_limit": tuple(step.at_limit[:n_at_limit].tolist()) if n_at_limit else (),
+        }
+
+    def _report(self, state, zeta: np.ndarray, dt: float | None, start: float, fields: dict) -> STPIKReport:
+        """The one-step safety check (with a control period), then the report."""
         step = self.dt if dt is None else dt
         factor = 1.0
         deepened: tuple[str, ...] = ()
         if self._safety is not None and step is not None:
             outcome = self._safety.check(state, zeta, step)
             zeta, factor, deepened = outcome.zeta, outcome.factor, outcome.deepened
-        return STPIKReport.trusted(
-            {
-                "zeta": zeta,
-                "solver": self._label,
-                "active": active_names,
-                "branch": tuple(a.name for a, on in zip(active, flags) if on),
-                "branches_evaluated": evaluated,
-                "admissible": admissible,
-                "task_errors": task_errors,
-                "damping": damping,
-                "scale": scale,
-                "time_s": time.perf_counter() - start,
-                "safety_factor": factor,
-                "safety_deepened": deepened,
-                "held_at_limit": held,
-                "at_limit": at_limit,
-            }
-        )
+        fields["zeta"] = zeta
+        fields["solver"] = self._label
+        fields["time_s"] = time.perf_counter() - start
+        fields["safety_factor"] = factor
+        fields["safety_deepened"] = deepened
+        return STPIKReport.trusted(fields)
 
 
 def search_and_saturate(

@@ -380,6 +380,33 @@ def _memo_leaf(mask, memo, problem):
     return node
 
 
+def _recursion(problem, nv, width):
+    """The levels with rows from the root, no activation tree (``LevelRecursion.solve``, the
+    step with no set-based task active): (y, damping per level solved, damping count). The same
+    level-kernel calls on the same inputs as the tree's single leaf, without its memo."""
+    A, r, eq_start, rows, rates, act_start, modes, last, tolerances = problem
+    n_levels = eq_start.shape[0] - 1
+    y = np.zeros(nv)
+    N = np.eye(nv)
+    has_projector = nv < 0  # False, typed bool (a literal would compile another level kernel)
+    damping = np.zeros(width)
+    n_damping = 0
+    for level in range(n_levels):
+        J, v, m = _level_rows(A, r, eq_start, rows, rates, act_start, level, np.int64(0), nv)
+        if m == 0:
+            continue
+        need = level < last
+        y_k, N_k, lam, path = _solve_level(J, v, y, N, has_projector, modes, level, need, tolerances)
+        damping[n_damping] = 0.0 if path == 0 else lam
+        n_damping += 1
+        if path != 0:
+            y = y_k
+            if need:
+                N = N_k
+                has_projector = True
+    return y, damping, n_damping
+
+
 def _check(y, judge):
     """Algorithm 1 on every active task (``tree.admissibility_check``): the pushed-out bits.
     ``judge`` = (rows, outward, allowance, row norms, rule)."""
@@ -621,7 +648,10 @@ def _solve_step(
     judge = (rows, outward, allowance, row_norms, rule)
     everything = (np.int64(1) << j) - 1
     found = True
-    if search == 1:  # SEARCH_EXHAUSTIVE: room for the whole tree up to j = 14
+    if j == 0:  # no set-based task active: the recursion alone (LevelRecursion.solve)
+        mask, evaluated = everything, 1
+        y, damping, n_damping = _recursion(problem, nv, width)
+    elif search == 1:  # SEARCH_EXHAUSTIVE: room for the whole tree up to j = 14
         if memo_capacity == 0 and j <= 14:
             memo_capacity = 2 ** (j + 1) + 2 * n_levels
         memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity)
@@ -772,6 +802,7 @@ if kernels.numba is not None:
     _solve_level = _njit(_solve_level)
     _slot = _njit(_slot)
     _memo_leaf = _njit(_memo_leaf)
+    _recursion = _njit(_recursion)
     _visit = _njit(_visit)
     _beats = _njit(_beats)
     _consider = _njit(_consider)
