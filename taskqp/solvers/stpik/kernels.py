@@ -11,7 +11,7 @@ damping strategies whose factor depends on the level's singular values alone (``
   keeps cond(A) < 1e3, so the normal equations lose at most ~cond(A)^2 eps ~ 1e-10;
 - *damped last level* (Cholesky), when the fast path does not apply, the level is the last
   (no projector needed) and lambda > 0: lambda from s_min = sqrt(smallest eigenvalue of G)
-  (cyclic Jacobi, absolute accuracy ~eps ||G||), the step A^T (G + lambda^2 I)^-1 r (the
+  (tridiagonalisation + Sturm bisection, absolute accuracy ~eps ||G||), the step A^T (G + lambda^2 I)^-1 r (the
   filter s_i / (s_i^2 + lambda^2) of Eq. 4.8 over every singular value, as the SVD path
   applies it when lambda > 0), taken when cond(G + lambda^2 I) < 1 / FAST_PATH_CONDITION^2;
 - *SVD path* otherwise (inside the singular region, rank-deficient, m > nv): the thin SVD and
@@ -106,6 +106,9 @@ def damping_mode(strategy: DampingStrategy) -> tuple[int, float, float] | None:
     return None
 
 
+_EPSILON, _SAFE_MINIMUM = float(np.finfo(np.float64).eps), float(np.finfo(np.float64).tiny)
+
+
 def _damping(mode: int, p1: float, p2: float, s_min: float) -> float:
     """lambda of the covered strategies (NoDamping, ConstantDamping, SingularRegionDamping)."""
     if mode == MODE_CONSTANT:
@@ -165,36 +168,76 @@ def _cholesky_step(L: np.ndarray, A: np.ndarray, residual: np.ndarray, y: np.nda
 
 
 def _min_eigenvalue(G: np.ndarray) -> float:
-    """The smallest eigenvalue of a symmetric G (m, m), cyclic Jacobi (absolute accuracy ~eps ||G||)."""
+    """The smallest eigenvalue of a symmetric G (m, m): Householder tridiagonalisation
+    T = Q^T G Q (backward stable), then bisection on T's Sturm sequence (the LDL^T inertia of
+    T - sigma I) down to an interval of 4 eps ||T||_1: absolute accuracy ~eps ||G||, as the
+    symmetric eigensolvers give (Golub & Van Loan, Alg. 8.3.1 and §8.4.1)."""
     m = G.shape[0]
     S = G.copy()
-    for _ in range(60):
-        off = 0.0
-        for p in range(m):
-            for q in range(p + 1, m):
-                off += S[p, q] * S[p, q]
-        if off <= 1e-32 * (np.sum(S * S) + 1e-300):
+    v = np.empty(m)
+    p = np.empty(m)
+    for k in range(m - 2):  # zero column k below the subdiagonal: S <- H S H, H = I - beta v v^T
+        alpha = 0.0
+        for i in range(k + 1, m):
+            alpha += S[i, k] * S[i, k]
+        alpha = np.sqrt(alpha)
+        if alpha == 0.0:
+            continue
+        if S[k + 1, k] > 0.0:
+            alpha = -alpha
+        v_norm2 = 0.0
+        for i in range(m):
+            v[i] = 0.0 if i <= k else S[i, k]
+        v[k + 1] -= alpha
+        for i in range(k + 1, m):
+            v_norm2 += v[i] * v[i]
+        if v_norm2 == 0.0:
+            continue
+        beta = 2.0 / v_norm2
+        vp = 0.0
+        for i in range(m):  # p = beta S v
+            acc = 0.0
+            for j in range(k + 1, m):
+                acc += S[i, j] * v[j]
+            p[i] = beta * acc
+            vp += v[i] * p[i]
+        half = 0.5 * beta * vp
+        for i in range(m):  # w = p - (beta v^T p / 2) v; S <- S - v w^T - w v^T
+            p[i] -= half * v[i]
+        for i in range(m):
+            for j in range(m):
+                S[i, j] -= v[i] * p[j] + p[i] * v[j]
+    d = np.empty(m)
+    e2 = np.zeros(m)  # e2[i] = T[i, i - 1]^2
+    lo, hi, norm = np.inf, -np.inf, 0.0
+    for i in range(m):
+        d[i] = S[i, i]
+        if i > 0:
+            e2[i] = S[i, i - 1] * S[i, i - 1]
+    for i in range(m):  # Gershgorin bounds of T
+        radius = np.sqrt(e2[i]) + (np.sqrt(e2[i + 1]) if i + 1 < m else 0.0)
+        lo, hi = min(lo, d[i] - radius), max(hi, d[i] + radius)
+        norm = max(norm, abs(d[i]) + radius)
+    pivot_floor = _SAFE_MINIMUM * max(1.0, np.max(e2))  # LAPACK dstebz's pivmin
+    tolerance = 4.0 * _EPSILON * norm
+    while hi - lo > tolerance:  # invariant: no eigenvalue below lo, one at or below hi
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
             break
-        for p in range(m):
-            for q in range(p + 1, m):
-                if S[p, q] == 0.0:
-                    continue
-                theta = (S[q, q] - S[p, p]) / (2.0 * S[p, q])
-                t = np.sign(theta) / (abs(theta) + np.sqrt(theta * theta + 1.0)) if theta != 0.0 else 1.0
-                c = 1.0 / np.sqrt(t * t + 1.0)
-                s = t * c
-                for k in range(m):  # S <- S R (columns p, q), then R^T S (rows p, q)
-                    skp, skq = S[k, p], S[k, q]
-                    S[k, p] = c * skp - s * skq
-                    S[k, q] = s * skp + c * skq
-                for k in range(m):
-                    spk, sqk = S[p, k], S[q, k]
-                    S[p, k] = c * spk - s * sqk
-                    S[q, k] = s * spk + c * sqk
-    smallest = S[0, 0]
-    for i in range(1, m):
-        smallest = min(smallest, S[i, i])
-    return smallest
+        below = 0  # eigenvalues of T below mid: negative pivots of LDL^T(T - mid I)
+        q = d[0] - mid
+        for i in range(m):
+            if i > 0:
+                q = d[i] - mid - e2[i] / q
+            if abs(q) < pivot_floor:
+                q = -pivot_floor
+            if q < 0.0:
+                below += 1
+        if below >= 1:
+            hi = mid
+        else:
+            lo = mid
+    return 0.5 * (lo + hi)
 
 
 def _level_step_py(

@@ -114,3 +114,20 @@ def test_compiled_last_level_in_the_singular_region_equals_python(strategy):
         assert fast.damping == pytest.approx(python.damping, abs=1e-10)
         paths.append(_kernel_path(strategy, rows, rates, y, N, False))
     assert paths.count(4) >= 20
+
+
+def test_min_eigenvalue_equals_lapack():
+    """The damped last level's smallest eigenvalue of G = A A^T (Householder + Sturm
+    bisection) equals LAPACK's eigvalsh to ~eps ||G||, near-singular and badly scaled G included."""
+    rng = np.random.default_rng(3)
+    worst = 0.0
+    for trial in range(600):
+        m = int(rng.integers(1, 9))
+        A = rng.normal(size=(m, 13))
+        if trial % 3 == 0 and m > 1:  # two nearly equal rows: lambda_min ~ 1e-18 ||G||
+            A[1] = A[0] * (1.0 + 1e-9 * rng.normal())
+        A *= 10.0 ** rng.uniform(-6, 3)
+        G = A @ A.T
+        error = abs(kernels._min_eigenvalue(G) - np.linalg.eigvalsh(G)[0]) / np.linalg.norm(G, 2)
+        worst = max(worst, error)
+    assert worst < 1e-14
