@@ -11,7 +11,8 @@ damping strategies whose factor depends on the level's singular values alone (``
   keeps cond(A) < 1e3, so the normal equations lose at most ~cond(A)^2 eps ~ 1e-10;
 - *damped last level* (Cholesky), when the fast path does not apply, the level is the last
   (no projector needed) and lambda > 0: lambda from s_min = sqrt(smallest eigenvalue of G)
-  (tridiagonalisation + Sturm bisection, absolute accuracy ~eps ||G||), the step A^T (G + lambda^2 I)^-1 r (the
+  (tridiagonalisation + Laguerre's iteration certified by Sturm counts, absolute accuracy
+  ~eps ||G||), the step A^T (G + lambda^2 I)^-1 r (the
   filter s_i / (s_i^2 + lambda^2) of Eq. 4.8 over every singular value, as the SVD path
   applies it when lambda > 0), taken when cond(G + lambda^2 I) < 1 / FAST_PATH_CONDITION^2;
 - *SVD path* otherwise (inside the singular region, rank-deficient, m > nv): the thin SVD and
@@ -107,6 +108,8 @@ def damping_mode(strategy: DampingStrategy) -> tuple[int, float, float] | None:
 
 
 _EPSILON, _SAFE_MINIMUM = float(np.finfo(np.float64).eps), float(np.finfo(np.float64).tiny)
+#: Laguerre steps before the smallest eigenvalue falls back to bisection (cubic: ~3-5 suffice)
+_LAGUERRE_ITERATIONS = 30
 
 
 def _damping(mode: int, p1: float, p2: float, s_min: float) -> float:
@@ -140,15 +143,20 @@ def _cholesky_lower(G: np.ndarray, shift: float) -> tuple[np.ndarray, bool]:
 
 
 def _forward(L: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """Z with L Z = B (L lower triangular (m, m), B (m, k))."""
+    """Z with L Z = B (L lower triangular (m, m), B (m, k)); row by row (each element's
+    operations in the order of the textbook loop, so the same bits, only vectorised)."""
     m, k = B.shape
     Z = np.empty((m, k))
     for i in range(m):
         for c in range(k):
-            v = B[i, c]
-            for j in range(i):
-                v -= L[i, j] * Z[j, c]
-            Z[i, c] = v / L[i, i]
+            Z[i, c] = B[i, c]
+        for j in range(i):
+            f = L[i, j]
+            for c in range(k):
+                Z[i, c] -= f * Z[j, c]
+        d = L[i, i]
+        for c in range(k):
+            Z[i, c] = Z[i, c] / d
     return Z
 
 
@@ -169,9 +177,12 @@ def _cholesky_step(L: np.ndarray, A: np.ndarray, residual: np.ndarray, y: np.nda
 
 def _min_eigenvalue(G: np.ndarray) -> float:
     """The smallest eigenvalue of a symmetric G (m, m): Householder tridiagonalisation
-    T = Q^T G Q (backward stable), then bisection on T's Sturm sequence (the LDL^T inertia of
-    T - sigma I) down to an interval of 4 eps ||T||_1: absolute accuracy ~eps ||G||, as the
-    symmetric eigensolvers give (Golub & Van Loan, Alg. 8.3.1 and §8.4.1)."""
+    T = Q^T G Q (backward stable), then Laguerre's iteration on det(T - x I) from below,
+    certified by T's Sturm sequence (the LDL^T inertia of T - x I: no eigenvalue below x, one
+    below x + 4 eps ||T||_1), bisection on the Sturm sequence where it cannot be certified:
+    absolute accuracy ~eps ||G||, as the symmetric eigensolvers give (Golub & Van Loan,
+    Alg. 8.3.1 and §8.4.1; Laguerre's method on a real-rooted polynomial: Wilkinson, The
+    Algebraic Eigenvalue Problem, §7.10)."""
     m = G.shape[0]
     S = G.copy()
     v = np.empty(m)
@@ -218,26 +229,75 @@ def _min_eigenvalue(G: np.ndarray) -> float:
         radius = np.sqrt(e2[i]) + (np.sqrt(e2[i + 1]) if i + 1 < m else 0.0)
         lo, hi = min(lo, d[i] - radius), max(hi, d[i] + radius)
         norm = max(norm, abs(d[i]) + radius)
+    if norm == 0.0:
+        return 0.0
     pivot_floor = _SAFE_MINIMUM * max(1.0, np.max(e2))  # LAPACK dstebz's pivmin
     tolerance = 4.0 * _EPSILON * norm
-    while hi - lo > tolerance:  # invariant: no eigenvalue below lo, one at or below hi
+    # Laguerre's iteration on det(T - x I) from below the smallest eigenvalue: monotone, cubic
+    # near a simple root, exact in one step on a multiple one. G is a Gram matrix, so x = 0
+    # (less the tolerance) is below every eigenvalue but round-off; else Gershgorin's bound.
+    x = max(lo, -tolerance)
+    if _count_below(d, e2, x, pivot_floor) > 0:
+        x = lo
+    for _ in range(_LAGUERRE_ITERATIONS):
+        # the LDL^T pivots q_i of T - x I and their x-derivatives: p'/p = sum q_i'/q_i = g,
+        # -(p'/p)' = h (Laguerre's G and H)
+        q, dq, ddq = d[0] - x, -1.0, 0.0
+        if abs(q) < pivot_floor:
+            break  # x is an eigenvalue to round-off
+        ratio = dq / q
+        g, h = ratio, ratio * ratio - ddq / q
+        for i in range(1, m):
+            t = e2[i] / q
+            u, w = dq / q, ddq / q
+            q = d[i] - x - t
+            if abs(q) < pivot_floor:
+                break
+            dq = -1.0 + t * u
+            ddq = t * (w - 2.0 * u * u)
+            ratio = dq / q
+            g += ratio
+            h += ratio * ratio - ddq / q
+        if abs(q) < pivot_floor:
+            break
+        denominator = g - np.sqrt(max((m - 1) * (m * h - g * g), 0.0))  # g < 0 below the roots
+        if not denominator < 0.0:
+            break
+        step = -m / denominator
+        if not np.isfinite(step):
+            break
+        if _count_below(d, e2, x + step, pivot_floor) > 0:  # round-off overshot the root
+            if step <= tolerance:
+                return x + 0.5 * step  # certified: the root is in [x, x + step)
+            break
+        x += step
+        if step <= tolerance:
+            break
+    if _count_below(d, e2, x, pivot_floor) == 0 and _count_below(d, e2, x + tolerance, pivot_floor) > 0:
+        return x  # certified: the smallest eigenvalue is in [x, x + tolerance)
+    while hi - lo > tolerance:  # bisection (invariant: no eigenvalue below lo, one at or below hi)
         mid = 0.5 * (lo + hi)
         if mid <= lo or mid >= hi:
             break
-        below = 0  # eigenvalues of T below mid: negative pivots of LDL^T(T - mid I)
-        q = d[0] - mid
-        for i in range(m):
-            if i > 0:
-                q = d[i] - mid - e2[i] / q
-            if abs(q) < pivot_floor:
-                q = -pivot_floor
-            if q < 0.0:
-                below += 1
-        if below >= 1:
+        if _count_below(d, e2, mid, pivot_floor) >= 1:
             hi = mid
         else:
             lo = mid
     return 0.5 * (lo + hi)
+
+
+def _count_below(d: np.ndarray, e2: np.ndarray, x: float, pivot_floor: float) -> int:
+    """The eigenvalues of the tridiagonal T (diagonal d, squared off-diagonal e2) below x: the
+    negative pivots of LDL^T(T - x I) (Sturm; pivots floored at ``pivot_floor`` as dstebz)."""
+    below = 0
+    q = 1.0
+    for i in range(d.shape[0]):
+        q = d[i] - x - (e2[i] / q if i > 0 else 0.0)
+        if abs(q) < pivot_floor:
+            q = -pivot_floor
+        if q < 0.0:
+            below += 1
+    return below
 
 
 def _level_step_py(
@@ -265,9 +325,18 @@ def _level_step_py(
         if s0 <= rank_tol:
             return y.copy(), N.copy(), 0.0, 0
         lam = _damping(mode, p1, p2, s0)
-        v = A[0] / s0
-        y_new = y + v * (s0 / (s0 * s0 + lam * lam) * residual[0])
-        N_new = N - np.outer(v, v) if need_projector else N
+        gain = s0 / (s0 * s0 + lam * lam) * residual[0]
+        v = np.empty(nv)  # the row's direction; y + v gain and N - v v^T without temporaries
+        y_new = np.empty(nv)
+        for c in range(nv):
+            v[c] = A[0, c] / s0
+            y_new[c] = y[c] + v[c] * gain
+        if not need_projector:
+            return y_new, N, lam, 1
+        N_new = np.empty((nv, nv))
+        for a in range(nv):
+            for b in range(nv):
+                N_new[a, b] = N[a, b] - v[a] * v[b]
         return y_new, N_new, lam, 1
     if m <= nv:
         G = np.empty((m, m))
@@ -342,6 +411,7 @@ if numba is not None:
     _damping = _njit(_damping)
     _cholesky_lower = _njit(_cholesky_lower)
     _forward = _njit(_forward)
+    _count_below = _njit(_count_below)
     _min_eigenvalue = _njit(_min_eigenvalue)
     _cholesky_step = _njit(_cholesky_step)
     _level_step = _njit(_level_step_py)

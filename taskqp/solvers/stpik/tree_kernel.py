@@ -231,14 +231,20 @@ def _comb(n, k):
     return result
 
 
+def _level_size(eq_start, act_start, level, mask):
+    """The rows of level ``level`` in the branch ``mask``: its equality rows and kept-on tasks."""
+    m = eq_start[level + 1] - eq_start[level]
+    for k in range(act_start[level], act_start[level + 1]):
+        if (mask >> k) & 1:
+            m += 1
+    return m
+
+
 def _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv):
     """Level ``level``'s stacked rows and rates for the branch ``mask`` (equality rows first,
     then the kept-on set-based rows in index order); m = 0 when the level has none."""
     lo, hi = eq_start[level], eq_start[level + 1]
-    m = hi - lo
-    for k in range(act_start[level], act_start[level + 1]):
-        if (mask >> k) & 1:
-            m += 1
+    m = _level_size(eq_start, act_start, level, mask)
     J = np.empty((m, nv))
     v = np.empty(m)
     i = 0
@@ -342,9 +348,9 @@ def _memo_leaf(mask, memo, problem):
             start, node = level + 1, t_node[h]
             break
     for level in range(start, n_levels):
-        J, v, m = _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv)
         full = counts[0] >= cap_nodes or counts[1] >= cap_projectors or 2 * counts[2] >= t_node.shape[0]
-        if m > 0:
+        if _level_size(eq_start, act_start, level, mask) > 0:
+            J, v, _ = _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv)
             need = level < last
             parent_N = node_Ni[node]
             y_k, N_k, lam, path = _solve_level(
@@ -392,9 +398,9 @@ def _recursion(problem, nv, width):
     damping = np.zeros(width)
     n_damping = 0
     for level in range(n_levels):
-        J, v, m = _level_rows(A, r, eq_start, rows, rates, act_start, level, np.int64(0), nv)
-        if m == 0:
+        if _level_size(eq_start, act_start, level, np.int64(0)) == 0:
             continue
+        J, v, _ = _level_rows(A, r, eq_start, rows, rates, act_start, level, np.int64(0), nv)
         need = level < last
         y_k, N_k, lam, path = _solve_level(J, v, y, N, has_projector, modes, level, need, tolerances)
         damping[n_damping] = 0.0 if path == 0 else lam
@@ -761,9 +767,9 @@ def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv
             else:
                 N[c, c] = 1.0
         for level in range(n_levels):
-            J, v, m = _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv)
-            if m == 0:
+            if _level_size(eq_start, act_start, level, mask) == 0:
                 continue
+            J, v, _ = _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv)
             need = level != last
             y_k, N_k, _, path = _solve_level(J, v, y, N, has_projector, modes, level, need, tolerances)
             if path != 0:
@@ -796,6 +802,7 @@ if kernels.numba is not None:
     _popcount = _njit(_popcount)
     _better = _njit(_better)
     _comb = _njit(_comb)
+    _level_size = _njit(_level_size)
     _level_rows = _njit(_level_rows)
     _check = _njit(_check)
     _new_memo = _njit(_new_memo)

@@ -118,7 +118,8 @@ def test_compiled_last_level_in_the_singular_region_equals_python(strategy):
 
 def test_min_eigenvalue_equals_lapack():
     """The damped last level's smallest eigenvalue of G = A A^T (Householder + Sturm
-    bisection) equals LAPACK's eigvalsh to ~eps ||G||, near-singular and badly scaled G included."""
+    Laguerre certified by Sturm counts) equals LAPACK's eigvalsh to ~eps ||G||, near-singular,
+    (nearly) multiple and badly scaled G included, and G = 0 gives 0."""
     rng = np.random.default_rng(3)
     worst = 0.0
     for trial in range(600):
@@ -126,8 +127,11 @@ def test_min_eigenvalue_equals_lapack():
         A = rng.normal(size=(m, 13))
         if trial % 3 == 0 and m > 1:  # two nearly equal rows: lambda_min ~ 1e-18 ||G||
             A[1] = A[0] * (1.0 + 1e-9 * rng.normal())
+        elif trial % 3 == 1:  # orthogonal rows, equal or nearly equal norms: a (near) multiple root
+            A = np.linalg.qr(A.T)[0].T * (1.0 + (trial % 2) * 1e-7 * rng.normal(size=(m, 1)))
         A *= 10.0 ** rng.uniform(-6, 3)
         G = A @ A.T
         error = abs(kernels._min_eigenvalue(G) - np.linalg.eigvalsh(G)[0]) / np.linalg.norm(G, 2)
         worst = max(worst, error)
     assert worst < 1e-14
+    assert kernels._min_eigenvalue(np.zeros((3, 3))) == 0.0
