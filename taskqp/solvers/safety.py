@@ -5,13 +5,22 @@ integration on SE(3) x R^n (:meth:`robots.UVMS.integrate`), not the first-order 
 sigma + J zeta dt the solver reasoned with. When the arm saturates the vehicle may move fast
 and the two differ (e.g. a vehicle sinking past its minimum altitude while J zeta dt said it
 would not). The check: no set-based task of the hierarchy may end the step deeper past its
-safety threshold (depth d(sigma) >= 0, :meth:`tasks.Thresholds.classify`) than
-max(d at the start + ROUND_OFF, DEPTH_TOLERANCE): a task may cross into a DEPTH_TOLERANCE band
-past the threshold (the QP backends meet a bound only to their primal accuracy), never deeper
-than it was beyond that band, so no creeping by a tolerance per step; when it would, zeta is
-shrunk by the largest factor
+safety threshold (depth d(sigma) >= 0, :meth:`tasks.Thresholds.classify`) than its limit
+
+    limit = DEPTH_TOLERANCE          if d at the start <= DEPTH_TOLERANCE,
+            d at the start + ROUND_OFF otherwise:
+
+a task may cross into a DEPTH_TOLERANCE band past the threshold (the QP backends meet a bound
+only to their primal accuracy) but a task that starts a step within the band ends it within
+the band, and one already beyond it (a start outside its limits) goes no deeper than it was
+but for round-off; when it would, zeta is shrunk by the largest factor
 s in [0, 1] found by bisection (:data:`BISECTIONS` halvings) for which it does not (s = 0
 always passes: the state, and so every depth, stays).
+
+Before, the limit was max(d + ROUND_OFF, DEPTH_TOLERANCE) for every task: a task resting at
+the band's edge (a vehicle pressed against its minimum altitude) was let deeper by up to
+ROUND_OFF each step, 1.00003e-6 after 30 steps, which compare-solvers' "deepened past safety"
+(> 1e-6) counts.
 
 Joint limits (:class:`tasks.JointLimit`) are checked as arrays: on a robot whose joints have
 one coordinate each (robots.arm makes continuous joints so), the integration moves q_i by
@@ -35,7 +44,7 @@ from tasks import SetBasedTask
 #: band shrinks their at-the-bound steps to a crawl for nothing. 1e-6 is also the depth
 #: compare-solvers counts as a violation.
 DEPTH_TOLERANCE = 1e-6
-#: Depth a step beyond that band may add (round-off) [task units].
+#: Depth a step may add to a task already beyond that band (round-off) [task units].
 ROUND_OFF = 1e-12
 #: Halvings of the bisection on the step factor (resolution 2^-BISECTIONS of the step).
 BISECTIONS = 16
@@ -119,7 +128,7 @@ class OneStepSafety:
         tasks = self._set_based()
         if not tasks:
             return SafetyOutcome(zeta, 1.0, ())
-        limit = np.maximum(self._depths(state) + ROUND_OFF, DEPTH_TOLERANCE)
+        limit = depth_limits(self._depths(state))
 
         def excess(factor: float) -> np.ndarray:
             return self._depths(state, factor * zeta, dt) - limit
@@ -138,4 +147,17 @@ class OneStepSafety:
         return SafetyOutcome(zeta * low, low, deepened)
 
 
-__all__ = ["BISECTIONS", "DEPTH_TOLERANCE", "ROUND_OFF", "OneStepSafety", "SafetyOutcome"]
+def depth_limits(start: np.ndarray) -> np.ndarray:
+    """The deepest each task may end a step past its safety threshold (module doc): the band
+    DEPTH_TOLERANCE for a task starting within it, else its start depth + ROUND_OFF.
+
+    Args:
+        start: the tasks' depths past safety at the start of the step [task units], >= 0.
+
+    Returns:
+        The limits, same shape [task units].
+    """
+    return np.where(start <= DEPTH_TOLERANCE, DEPTH_TOLERANCE, start + ROUND_OFF)
+
+
+__all__ = ["BISECTIONS", "DEPTH_TOLERANCE", "ROUND_OFF", "OneStepSafety", "SafetyOutcome", "depth_limits"]

@@ -74,6 +74,40 @@ def test_check_rejects_a_bad_dt(uvms):
         OneStepSafety(Hierarchy([altitude])).check(state, np.zeros(uvms.nv), 0.0)
 
 
+def _sinking_vehicle(uvms, depth: float):
+    """A level vehicle ``depth`` [m] below its minimum altitude, with the hierarchy's check."""
+    altitude, _ = _at_minimum_altitude(uvms)
+    state = uvms.state(position=[0.0, 0.0, 6.0 - MINIMUM + depth], rpy=[0.0, 0.0, 0.0], q=np.full(7, 0.3))
+    return altitude, state, OneStepSafety(Hierarchy([altitude]))
+
+
+def test_a_task_resting_at_the_band_edge_does_not_creep_past_it(uvms):
+    """A vehicle pressed down at the edge of the DEPTH_TOLERANCE band, each step asking to sink
+    by less than ROUND_OFF: the checked steps never end past the band, however many (the
+    former limit max(d + ROUND_OFF, band) let it deeper by up to ROUND_OFF a step)."""
+    altitude, state, check = _sinking_vehicle(uvms, DEPTH_TOLERANCE - 2e-13)
+    zeta = np.zeros(uvms.nv)
+    zeta[2] = 5e-11  # heave down [m/s]: 5e-13 m a step
+    shrunk = 0
+    for _ in range(40):
+        outcome = check.check(state, zeta, DT)
+        shrunk += outcome.factor < 1.0
+        state = uvms.integrate(state, outcome.zeta, DT)
+        assert MINIMUM - altitude.value(state)[0] <= DEPTH_TOLERANCE
+    assert shrunk > 0  # the band's edge was reached and held
+
+
+def test_a_task_beyond_the_band_may_not_go_deeper(uvms):
+    """Beyond the band (a start outside the limits) the limit is the start depth + ROUND_OFF:
+    a sinking step is shrunk, a rising one passes."""
+    _, state, check = _sinking_vehicle(uvms, 1e-3)
+    zeta = np.zeros(uvms.nv)
+    zeta[2] = 1e-6  # heave down: 1e-8 m
+    assert check.check(state, zeta, DT).factor < 1.0
+    zeta[2] = -1e-6
+    assert check.check(state, zeta, DT).factor == 1.0
+
+
 def _reference_check(hierarchy, state, zeta, dt):
     """The check as first written: every task evaluated on the exactly integrated state."""
     from taskqp.solvers.safety import BISECTIONS, ROUND_OFF
@@ -86,7 +120,8 @@ def _reference_check(hierarchy, state, zeta, dt):
     def depths(at):
         return np.array([t.thresholds.classify(float(t.value(at)[0]))[1] for t in set_based])
 
-    limit = np.maximum(depths(state) + ROUND_OFF, DEPTH_TOLERANCE)
+    start = depths(state)
+    limit = np.array([DEPTH_TOLERANCE if d <= DEPTH_TOLERANCE else d + ROUND_OFF for d in start])
     if np.all(depths(robot.integrate(state, zeta, dt)) <= limit):
         return 1.0
     low, high = 0.0, 1.0
