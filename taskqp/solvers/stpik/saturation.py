@@ -22,7 +22,7 @@ import numpy as np
 
 from taskqp.solvers.evaluation import ActiveRow
 from taskqp.solvers.stpik.levels import Block, LevelRecursion, Node, stack_level
-from taskqp.solvers.stpik.tree import RATE_FLOOR, RATE_TOLERANCE, outward_allowance
+from taskqp.solvers.stpik.tree import BARRIER_RULES, RATE_FLOOR, RATE_TOLERANCE, outward_allowance
 from tasks import Side
 
 SATURATIONS = ("null-space", "scale")
@@ -88,7 +88,7 @@ def no_further_out(active: Sequence[ActiveRow], reference: np.ndarray, admissibi
     Args:
         active: the active set-based rows (weighted coordinates).
         reference: the unsaturated branch's solution y (nv,).
-        admissibility: "barrier" or "thesis" (the allowance a_k).
+        admissibility: "barrier", "barrier-residual" or "thesis" (the allowance a_k).
 
     Returns:
         ``accept(y) -> bool``: True when no active task's outward rate exceeds
@@ -98,7 +98,7 @@ def no_further_out(active: Sequence[ActiveRow], reference: np.ndarray, admissibi
         return lambda y: True
     rows = np.array([a.row for a in active])
     outward = np.array([1.0 if a.side is Side.UPPER else -1.0 for a in active])
-    allowance = outward_allowance(active) if admissibility == "barrier" else np.zeros(len(active))
+    allowance = outward_allowance(active) if admissibility in BARRIER_RULES else np.zeros(len(active))
     bound = np.maximum(outward * (rows @ reference), allowance)
     row_norms = np.sqrt((rows * rows).sum(axis=1))
 

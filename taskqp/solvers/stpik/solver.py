@@ -55,6 +55,9 @@ from taskqp.solvers.stpik.tree import (
 )
 
 SEARCHES = ("fast", "exhaustive")
+#: The admissibility rules the compiled search covers (taskqp.solvers.stpik.tree_kernel); the
+#: others ("barrier-residual") run the Python search.
+COMPILED_RULES = ("barrier", "thesis")
 #: The thesis' STPIK (§4.1): Eq. 4.2/4.3 admissibility, uniform scaling, vehicle unbounded, no
 #: one-step check. ``STPIK(hierarchy, **THESIS_OPTIONS)``; the thesis reproductions use it.
 THESIS_OPTIONS: dict = {
@@ -78,8 +81,9 @@ class STPIK:
     :func:`taskqp.solvers.base.velocity_bounds`; "arm": vehicle unbounded, as the thesis; np.inf
     disables); ``max_norm`` the bound ||zeta||_max that norm-based damping strategies read;
     ``saturation`` "null-space" (default) or "scale" (the thesis)
-    (:mod:`taskqp.solvers.stpik.saturation`); ``admissibility`` "barrier" (default) or "thesis"
-    (:mod:`taskqp.solvers.stpik.tree`); ``dt`` the control period [s] of the one-step safety
+    (:mod:`taskqp.solvers.stpik.saturation`); ``admissibility`` "barrier" (default), "thesis" or
+    "barrier-residual" (:mod:`taskqp.solvers.stpik.tree`; the last on the Python search only,
+    :data:`COMPILED_RULES`); ``dt`` the control period [s] of the one-step safety
     check (:mod:`taskqp.solvers.safety`; ``solve(..., dt=)`` overrides it; with neither, no
     check), ``safety_check`` False to skip it.
     """
@@ -162,7 +166,7 @@ class STPIK:
         if n_levels in self._compiled_configs:
             return self._compiled_configs[n_levels]
         config = None
-        if self._recursion.compiled:
+        if self._recursion.compiled and self.admissibility in COMPILED_RULES:
             try:
                 modes = [kernels.damping_mode(self._recursion.strategy(i)) for i in range(n_levels)]
             except TaskqpError:  # a per-level list too short: the Python path raises it
@@ -360,7 +364,7 @@ def search_and_saturate(
         equality: per level, the equality (rows, rates) or None (y coordinates).
         active: the active set-based rows (y coordinates).
         search: "fast" or "exhaustive".
-        admissibility: "barrier" or "thesis".
+        admissibility: "barrier", "thesis" or "barrier-residual".
         saturation: "null-space" or "scale".
         inverse_limits: 1/b (nv,) [s/m, s/rad], 0 where unbounded.
         w_inv_sqrt: W^(-1/2) (nv,), or None when unweighted.
@@ -416,6 +420,7 @@ def _resolve_damping(damping) -> DampingStrategy | list[DampingStrategy]:
 
 
 __all__ = [
+    "COMPILED_RULES",
     "FAST_ENUMERATION_LIMIT",
     "NORM_TIE_TOLERANCE",
     "SEARCHES",

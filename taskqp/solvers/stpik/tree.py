@@ -23,6 +23,16 @@ the others are let go. Which branches are admissible, and which admissible one w
   lowers the minimum norm, so "highest norm" alone always prefers keeping tasks on), then the
   highest norm. The fast search then visits the branches by number of tasks kept on and stops
   at the first count with an admissible branch.
+- ``"barrier-residual"`` (the barrier rule's admissibility, another preference): among the
+  admissible branches with the fewest tasks kept on, the one that best fulfils the equality
+  tasks, level by level (lexicographically smaller residuals ||A_i y - r_i||, a difference
+  within :data:`RESIDUAL_TIE_TOLERANCE` of ||r_i|| a tie), then the highest norm. The norm
+  says nothing of the tasks: with two count-1 branches admissible, one holding a joint limit at
+  its band rate with the end-effector task met, one holding an obstacle distance at its band
+  rate at the cost of the end-effector, "highest norm" picks by a ~1 % difference in ||y||
+  that flips from step to step, and the two branches' opposite steps make a period-2 cycle
+  that stops the end-effector (docs/stpik.md §1). HQP, which minimises the residuals level by
+  level, takes the first.
 
 When no branch is admissible the all-active one is used.
 
@@ -53,7 +63,12 @@ NORM_TIE_TOLERANCE = 1e-9
 #: The fast search enumerates all subsets of at most this many eligible tasks, else goes greedy.
 FAST_ENUMERATION_LIMIT = 5
 #: The admissibility rules (module doc): the default first.
-ADMISSIBILITY = ("barrier", "thesis")
+ADMISSIBILITY = ("barrier", "thesis", "barrier-residual")
+#: The rules with the barrier's admissibility (the allowance max(s_k r_k, 0)).
+BARRIER_RULES = ("barrier", "barrier-residual")
+#: ``"barrier-residual"``: two branches' residuals at a level are a tie when they differ by at
+#: most this times the level's reference norm ||r_i|| (+ RATE_FLOOR).
+RESIDUAL_TIE_TOLERANCE = 1e-6
 #: ``"barrier"``: a task is pushed out when s J y > allowance + RATE_TOLERANCE (||J|| ||y|| + allowance)
 #: + RATE_FLOOR; a rate within round-off of its allowance (or of zero) is not.
 RATE_TOLERANCE = 1e-9
@@ -62,6 +77,9 @@ RATE_FLOOR = 1e-12
 Flags = tuple[bool, ...]
 #: (flags chosen, their node, branches evaluated, admissible).
 SearchResult = tuple[Flags, Node, int, bool]
+#: What the preference compares: (||y||, tasks kept on) or, for "barrier-residual",
+#: (||y||, tasks kept on, the equality levels' residuals scaled by their tie tolerance).
+Key = tuple
 
 
 class ActivationTree:
@@ -94,6 +112,32 @@ class ActivationTree:
         self.last = max([i for i in range(levels) if equality[i] is not None or self.by_level[i]], default=-1)
         self.root = recursion.root()
         self._memo: dict[tuple[int, Flags], Node] = {}
+        self._residual_levels = [
+            (block[0], block[1], RESIDUAL_TIE_TOLERANCE * float(np.linalg.norm(block[1])) + RATE_FLOOR)
+            for block in equality
+            if block is not None
+        ]
+
+    def key(self, flags: Flags, y: np.ndarray) -> Key:
+        """What the rule's preference (:func:`better`) compares for the branch ``flags`` with
+        solution ``y``: (||y||, tasks kept on), and for "barrier-residual" the equality levels'
+        residuals ||A_i y - r_i|| divided by their tie tolerance.
+
+        Args:
+            flags: on/off per active task.
+            y: the branch's solution (nv,).
+
+        Returns:
+            The key.
+        """
+        norm, on = float(np.linalg.norm(y)), sum(flags)
+        if self.admissibility != "barrier-residual":
+            return (norm, on)
+        return (
+            norm,
+            on,
+            tuple(float(np.linalg.norm(A @ y - r)) / tie for A, r, tie in self._residual_levels),
+        )
 
     def _step(self, level: int, flags: Flags, parent: Node) -> Node:
         """Level ``level`` for the on/off choices ``flags`` after the solution ``parent``."""
@@ -133,13 +177,13 @@ def admissibility_check(
     """Algorithm 1 for all active tasks at once, under one rule (module doc).
 
     ``"thesis"``: task k is pushed out when its rate J_k y moves it towards the bound it crossed
-    (the negation of :meth:`tasks.SetBasedTask.pushes_inside`, Eq. 4.2/4.3). ``"barrier"``: when
-    its outward rate exceeds max(outward part of its activated rate K (sigma_s - sigma), 0),
-    beyond :data:`RATE_TOLERANCE`.
+    (the negation of :meth:`tasks.SetBasedTask.pushes_inside`, Eq. 4.2/4.3). ``"barrier"`` (and
+    ``"barrier-residual"``, the same admissibility): when its outward rate exceeds max(outward
+    part of its activated rate K (sigma_s - sigma), 0), beyond :data:`RATE_TOLERANCE`.
 
     Args:
         active: the active set-based rows (weighted coordinates).
-        admissibility: "thesis" or "barrier".
+        admissibility: "thesis", "barrier" or "barrier-residual".
 
     Returns:
         ``check(y) -> (admissible, indices pushed out)``.
@@ -155,7 +199,7 @@ def admissibility_check(
             return pushed_out.size == 0, pushed_out.tolist()
 
         return check
-    if admissibility != "barrier":
+    if admissibility not in BARRIER_RULES:
         raise TaskqpError(f"admissibility must be one of {ADMISSIBILITY}, got {admissibility!r}")
     allowance = outward_allowance(active)
     row_norms = np.sqrt((rows * rows).sum(axis=1))
@@ -181,16 +225,18 @@ def outward_allowance(active: Sequence[ActiveRow]) -> np.ndarray:
     return np.maximum(outward * np.array([a.rate for a in active]), 0.0)
 
 
-def better(
-    candidate: tuple[float, int], best: tuple[float, int] | None, admissibility: str = "thesis"
-) -> bool:
-    """Whether (norm, tasks on) beats ``best``.
+def better(candidate: Key, best: Key | None, admissibility: str = "thesis") -> bool:
+    """Whether (norm, tasks on[, scaled residuals]) beats ``best`` (:meth:`ActivationTree.key`).
 
     ``"thesis"``: higher norm wins; a tie (within NORM_TIE_TOLERANCE) goes to fewer tasks kept
     on. ``"barrier"``: fewer tasks kept on wins; among as many, the higher norm.
+    ``"barrier-residual"``: fewer tasks kept on; among as many, the smaller residual at the
+    first equality level where the two differ by more than a tie (1 in the scaled residuals);
+    then the higher norm.
 
     Args:
-        candidate: (||y||, number of tasks kept on).
+        candidate: (||y||, number of tasks kept on) or, for "barrier-residual", (||y||, number
+            kept on, residuals per equality level / their tie tolerance).
         best: the best so far, or None.
         admissibility: the rule.
 
@@ -199,10 +245,14 @@ def better(
     """
     if best is None:
         return True
-    norm, on = candidate
-    best_norm, best_on = best
-    if admissibility == "barrier" and on != best_on:
+    norm, on = candidate[0], candidate[1]
+    best_norm, best_on = best[0], best[1]
+    if admissibility in BARRIER_RULES and on != best_on:
         return on < best_on
+    if admissibility == "barrier-residual":
+        for residual, best_residual in zip(candidate[2], best[2]):
+            if abs(residual - best_residual) > 1.0:
+                return residual < best_residual
     scale = max(norm, best_norm, 1e-12)
     if abs(norm - best_norm) <= NORM_TIE_TOLERANCE * scale:
         return on < best_on
@@ -226,7 +276,7 @@ def search_exhaustive(tree: ActivationTree) -> SearchResult:
         node = tree.leaf(flags)
         evaluated += 1
         ok, _ = admissible(node.y)
-        key = (float(np.linalg.norm(node.y)), sum(flags))
+        key = tree.key(flags, node.y)
         if ok and better(key, best_key, rule):
             best, best_key = (flags, node), key
     if best is None:
@@ -236,28 +286,29 @@ def search_exhaustive(tree: ActivationTree) -> SearchResult:
 
 
 class _Visits:
-    """The branches the fast search has evaluated: flags -> (admissible, norm, node, pushed out)."""
+    """The branches the fast search has evaluated: flags -> (admissible, preference key
+    (:meth:`ActivationTree.key`), node, pushed out)."""
 
     def __init__(self, tree: ActivationTree) -> None:
         self.tree = tree
         self.rule = tree.admissibility
         self.check = admissibility_check(tree.active, tree.admissibility)
-        self.seen: dict[Flags, tuple[bool, float, Node, list[int]]] = {}
+        self.seen: dict[Flags, tuple[bool, Key, Node, list[int]]] = {}
 
-    def __call__(self, flags: Flags) -> tuple[bool, float, Node, list[int]]:
+    def __call__(self, flags: Flags) -> tuple[bool, Key, Node, list[int]]:
         seen = self.seen
         if flags not in seen:
             node = self.tree.leaf(flags)
             ok, pushed_out = self.check(node.y)
-            seen[flags] = (ok, float(np.linalg.norm(node.y)), node, pushed_out)
+            seen[flags] = (ok, self.tree.key(flags, node.y), node, pushed_out)
         return seen[flags]
 
     def best_of(self, candidates) -> Flags | None:
         best, best_key = None, None
         for flags in candidates:
-            ok, norm, _, _ = self(flags)
-            if ok and better((norm, sum(flags)), best_key, self.rule):
-                best, best_key = flags, (norm, sum(flags))
+            ok, key, _, _ = self(flags)
+            if ok and better(key, best_key, self.rule):
+                best, best_key = flags, key
         return best
 
 
@@ -273,7 +324,7 @@ def search_fast(tree: ActivationTree) -> SearchResult:
     active = tree.active
     visit = _Visits(tree)
     j = len(active)
-    if tree.admissibility == "barrier":
+    if tree.admissibility in BARRIER_RULES:
         return _search_by_count(tree, visit)
     eligible = [k for k, a in enumerate(active) if SetBasedTask.pushes_inside(a.side, a.rate)]
     if len(eligible) <= FAST_ENUMERATION_LIMIT:
@@ -308,7 +359,7 @@ def search_fast(tree: ActivationTree) -> SearchResult:
 
 
 def _search_by_count(tree: ActivationTree, visit: _Visits) -> SearchResult:
-    """The barrier rule's fast search: branches by number of tasks kept on (0, 1, ...), all of
+    """The barrier rules' fast search: branches by number of tasks kept on (0, 1, ...), all of
     them, stopping at the first count with an admissible branch (fewer kept on always wins);
     when the next count would take the visits past 2^(FAST_ENUMERATION_LIMIT + 2), greedy
     grow/prune from none instead."""
@@ -341,7 +392,7 @@ def _grow_and_prune(visit: _Visits, start: list[bool], allowed: list[int]) -> Fl
     j = len(flags)
     allowed_set = set(allowed)
     while True:
-        ok, norm, _, pushed_out = visit(tuple(flags))
+        ok, key, _, pushed_out = visit(tuple(flags))
         if ok:
             break
         grow = [k for k in pushed_out if k in allowed_set and not flags[k]]
@@ -349,13 +400,12 @@ def _grow_and_prune(visit: _Visits, start: list[bool], allowed: list[int]) -> Fl
             return None
         for k in grow:
             flags[k] = True
-    current = (norm, sum(flags))
+    current = key
     while True:
-        best: tuple[tuple[float, int], Flags] | None = None
+        best: tuple[Key, Flags] | None = None
         for k in [k for k in range(j) if flags[k]]:
             trial = tuple(False if i == k else f for i, f in enumerate(flags))
-            t_ok, t_norm, _, _ = visit(trial)
-            key = (t_norm, sum(trial))
+            t_ok, key, _, _ = visit(trial)
             rule = visit.rule
             if t_ok and better(key, current, rule) and (best is None or better(key, best[0], rule)):
                 best = (key, trial)
@@ -371,9 +421,11 @@ SEARCHES: dict[str, Callable[[ActivationTree], SearchResult]] = {
 
 __all__ = [
     "ADMISSIBILITY",
+    "BARRIER_RULES",
     "FAST_ENUMERATION_LIMIT",
     "NORM_TIE_TOLERANCE",
     "RATE_TOLERANCE",
+    "RESIDUAL_TIE_TOLERANCE",
     "SEARCHES",
     "ActivationTree",
     "admissibility_check",

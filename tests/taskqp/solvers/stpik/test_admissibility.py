@@ -120,3 +120,67 @@ def test_barrier_tie_break_fewest_on_then_highest_norm(candidate, best, expected
 def test_unknown_admissibility_is_rejected(jaco2):
     with pytest.raises(taskqp.TaskqpError, match="admissibility"):
         STPIK(Hierarchy([tasks.EndEffectorPosition(jaco2, [0.3, 0.0, 0.5])]), admissibility="loose")
+
+
+def _two_band_tasks_tree(rule: str):
+    """y-space (nv = 3) problem: tasks a (level 0) and b (level 1) in their bands (lower side,
+    allowances 0.23 and 0.06), a 2-row equality task below. Without either, b goes out; a kept
+    on costs the equality task all of its rate (residual 0.45) with the larger ||y||; b kept on
+    meets it."""
+    from taskqp.solvers.damping.base import NoDamping
+    from taskqp.solvers.stpik.levels import LevelRecursion
+    from taskqp.solvers.stpik.tree import ActivationTree
+
+    active = [
+        ActiveRow(0, "a", np.array([0.8, 0.0, -0.9]), -0.23, Side.LOWER),
+        ActiveRow(1, "b", np.array([0.3, -1.7, 0.3]), -0.06, Side.LOWER),
+    ]
+    equality = (np.array([[0.3, 0.0, 0.2], [1.4, 0.0, -0.8]]), np.array([-0.13, 0.33]))
+    recursion = LevelRecursion(NoDamping(), 3, np.inf, np.full(3, np.inf))
+    return ActivationTree(recursion, [None, None, equality], active, rule), equality
+
+
+@pytest.mark.parametrize("search", ["exhaustive", "fast"])
+def test_residual_preference_picks_the_branch_meeting_the_equality_task(search):
+    """Two count-1 branches admissible: "barrier" takes the higher norm (a on, the equality
+    task missed by 0.45), "barrier-residual" the one meeting the equality task (b on)."""
+    from taskqp.solvers.stpik.tree import search_exhaustive, search_fast
+
+    run = search_exhaustive if search == "exhaustive" else search_fast
+    tree, (A, r) = _two_band_tasks_tree("barrier")
+    check = admissibility_check(tree.active, "barrier")
+    assert not check(tree.leaf((False, False)).y)[0]
+    assert check(tree.leaf((True, False)).y)[0] and check(tree.leaf((False, True)).y)[0]
+    flags, node, _, admissible = run(tree)
+    assert flags == (True, False) and admissible
+    assert np.linalg.norm(A @ node.y - r) > 0.4
+    tree, _ = _two_band_tasks_tree("barrier-residual")
+    flags, node, _, admissible = run(tree)
+    assert flags == (False, True) and admissible
+    assert np.linalg.norm(A @ node.y - r) < 1e-12
+
+
+@pytest.mark.parametrize(
+    ("candidate", "best", "expected"),
+    [
+        ((1.0, 1, (5.0,)), (2.0, 2, (0.0,)), True),  # fewer on first
+        ((2.0, 1, (5.0,)), (1.0, 1, (3.0,)), False),  # then the smaller residual
+        ((1.0, 1, (3.0, 9.0)), (2.0, 1, (5.0, 0.0)), True),  # the first level that differs decides
+        ((2.0, 1, (3.5,)), (1.0, 1, (3.0,)), True),  # within a tie (1): the higher norm
+        ((1.0, 1, (3.0,)), (1.0, 1, (3.0,)), False),
+    ],
+)
+def test_residual_preference_order(candidate, best, expected):
+    """The "barrier-residual" order: fewer kept on, then lexicographically smaller scaled residuals (a
+    difference <= 1 is a tie), then the higher norm."""
+    assert better(candidate, best, "barrier-residual") is expected
+
+
+def test_residual_rule_runs_the_python_search(jaco2):
+    """The compiled search covers "barrier" and "thesis"; "barrier-residual" gets no compiled
+    configuration, so its steps are the Python search's."""
+    from taskqp.solvers.stpik.solver import COMPILED_RULES
+
+    hierarchy = Hierarchy([tasks.EndEffectorPosition(jaco2, [0.3, 0.0, 0.5])])
+    assert "barrier-residual" not in COMPILED_RULES
+    assert STPIK(hierarchy, admissibility="barrier-residual")._compiled_config(1) is None
