@@ -59,6 +59,7 @@ SOLVERS = (
     "stpik-exhaustive",
     "stpik-thesis",
     "stpik-sns",
+    "stpik-residual",
     *(f"hqp-{b}" for b in BACKENDS),
     "mink",
     "pink",

@@ -55,9 +55,8 @@ from taskqp.solvers.stpik.tree import (
 )
 
 SEARCHES = ("fast", "exhaustive")
-#: The admissibility rules the compiled search covers (taskqp.solvers.stpik.tree_kernel); the
-#: others ("barrier-residual") run the Python search.
-COMPILED_RULES = ("barrier", "thesis")
+#: The admissibility rules the compiled search covers (taskqp.solvers.stpik.tree_kernel): all.
+COMPILED_RULES = ("barrier", "thesis", "barrier-residual")
 #: The thesis' STPIK (§4.1): Eq. 4.2/4.3 admissibility, uniform scaling, vehicle unbounded, no
 #: one-step check. ``STPIK(hierarchy, **THESIS_OPTIONS)``; the thesis reproductions use it.
 THESIS_OPTIONS: dict = {
@@ -82,8 +81,7 @@ class STPIK:
     disables); ``max_norm`` the bound ||zeta||_max that norm-based damping strategies read;
     ``saturation`` "null-space" (default) or "scale" (the thesis)
     (:mod:`taskqp.solvers.stpik.saturation`); ``admissibility`` "barrier" (default), "thesis" or
-    "barrier-residual" (:mod:`taskqp.solvers.stpik.tree`; the last on the Python search only,
-    :data:`COMPILED_RULES`); ``dt`` the control period [s] of the one-step safety
+    "barrier-residual" (:mod:`taskqp.solvers.stpik.tree`); ``dt`` the control period [s] of the one-step safety
     check (:mod:`taskqp.solvers.safety`; ``solve(..., dt=)`` overrides it; with neither, no
     check), ``safety_check`` False to skip it.
     """

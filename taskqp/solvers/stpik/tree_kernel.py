@@ -4,7 +4,7 @@ Algorithm 1 (thesis §4.1) and the velocity-limit saturation, one call per step.
 The same algorithm as the Python reference, operation for operation: the tree and its
 searches (:mod:`taskqp.solvers.stpik.tree`: the exhaustive tree, the fast search with the
 eligible-subset enumeration / greedy grow-prune of the thesis rule and the by-count search of
-the barrier rule, both admissibility rules, ``better``), the null-space saturation with its
+the barrier rules, the three admissibility rules, ``better``), the null-space saturation with its
 acceptance rule ``no_further_out`` and the uniform scaling
 (:mod:`taskqp.solvers.stpik.saturation`), every level through the compiled level kernel
 (:mod:`taskqp.solvers.stpik.kernels`, Eq. 2.48 / 4.8). It reads one step in the packed format
@@ -34,17 +34,18 @@ from taskqp.solvers.stpik.tree import (
     NORM_TIE_TOLERANCE,
     RATE_FLOOR,
     RATE_TOLERANCE,
+    RESIDUAL_TIE_TOLERANCE,
 )
 
 #: Flags are the bits of an int64: more active tasks than this run the Python path.
 MAX_ACTIVE = 62
 #: Codes of the configuration's choices.
-RULE_THESIS, RULE_BARRIER = 0, 1
+RULE_THESIS, RULE_BARRIER, RULE_BARRIER_RESIDUAL = 0, 1, 2
 SEARCH_FAST, SEARCH_EXHAUSTIVE = 0, 1
 SATURATION_SCALE, SATURATION_NULL_SPACE = 0, 1
 #: ``status``: the branch's solution is finite / not finite (STPIK raises SolverError).
 STATUS_OK, STATUS_NOT_FINITE = 0, 1
-_RULES = {"thesis": RULE_THESIS, "barrier": RULE_BARRIER}
+_RULES = {"thesis": RULE_THESIS, "barrier": RULE_BARRIER, "barrier-residual": RULE_BARRIER_RESIDUAL}
 _SEARCHES = {"fast": SEARCH_FAST, "exhaustive": SEARCH_EXHAUSTIVE}
 _SATURATIONS = {"scale": SATURATION_SCALE, "null-space": SATURATION_NULL_SPACE}
 
@@ -108,7 +109,7 @@ def make_config(
         inverse_limits: 1/b (nv,), 0 where unbounded.
         w_inv_sqrt: W^(-1/2) diagonal (nv,).
         weighted: whether ``w_inv_sqrt`` applies.
-        admissibility: "barrier" or "thesis".
+        admissibility: "barrier", "thesis" or "barrier-residual".
         search: "fast" or "exhaustive".
         saturation: "null-space" or "scale".
 
@@ -212,16 +213,40 @@ def _popcount(mask):
     return count
 
 
-def _better(norm, on, best_norm, best_on, has_best, rule, tie):
-    """``tree.better`` on (norm, tasks on) against the best so far."""
+def _better(norm, on, best_norm, best_on, has_best, rule, tie, residual_order):
+    """``tree.better`` on (norm, tasks on) against the best so far; ``residual_order`` (the
+    barrier-residual rule: :func:`_residual_order` of the two, else 0) after the count."""
     if not has_best:
         return True
-    if rule == 1 and on != best_on:  # RULE_BARRIER: fewer kept on first
+    if rule != 0 and on != best_on:  # the barrier rules: fewer kept on first
         return on < best_on
+    if residual_order != 0:
+        return residual_order < 0
     scale = max(norm, best_norm, 1e-12)
     if abs(norm - best_norm) <= tie * scale:
         return on < best_on
     return norm > best_norm
+
+
+def _residuals(y, problem, ties, out):
+    """The equality levels' residuals ||A_i y - r_i|| / tie_i into ``out`` (n_levels,), 0 for a
+    level without equality rows (``ActivationTree.key`` of the barrier-residual rule)."""
+    A, r, eq_start = problem[0], problem[1], problem[2]
+    for level in range(eq_start.shape[0] - 1):
+        total = 0.0
+        for e in range(eq_start[level], eq_start[level + 1]):
+            d = _dot(A[e], y) - r[e]
+            total += d * d
+        out[level] = np.sqrt(total) / ties[level]
+
+
+def _residual_order(a, b):
+    """-1 / 1 when residuals ``a`` are smaller / larger than ``b`` at the first level where they
+    differ by more than a tie (1 in tie units), else 0 (``tree.better``)."""
+    for level in range(a.shape[0]):
+        if abs(a[level] - b[level]) > 1.0:
+            return -1 if a[level] < b[level] else 1
+    return 0
 
 
 def _comb(n, k):
@@ -415,8 +440,8 @@ def _recursion(problem, nv, width):
 
 def _check(y, judge):
     """Algorithm 1 on every active task (``tree.admissibility_check``): the pushed-out bits.
-    ``judge`` = (rows, outward, allowance, row norms, rule)."""
-    rows, outward, allowance, row_norms, rule = judge
+    ``judge`` = (rows, outward, allowance, row norms, rule, residual ties per level)."""
+    rows, outward, allowance, row_norms, rule, _ = judge
     pushed = np.int64(0)
     y_norm = np.sqrt(_dot(y, y))
     for k in range(rows.shape[0]):
@@ -434,8 +459,8 @@ def _check(y, judge):
 def _visit(mask, memo, problem, judge, seen):
     """``_Visits.__call__``: the index of branch ``mask`` among the visited ones, computing
     and judging it the first time. ``seen`` = (masks, admissible, norms, pushed-out bits,
-    solutions, damping, damping counts, [count])."""
-    seen_mask, seen_ok, seen_norm, seen_pushed, seen_y, seen_damp, seen_nd, count = seen
+    solutions, damping, damping counts, [count], residuals (the barrier-residual rule))."""
+    seen_mask, seen_ok, seen_norm, seen_pushed, seen_y, seen_damp, seen_nd, count, seen_res = seen
     n = count[0]
     for i in range(n):
         if seen_mask[i] == mask:
@@ -450,14 +475,17 @@ def _visit(mask, memo, problem, judge, seen):
     seen_y[n, :] = y
     seen_damp[n, :] = memo[3][leaf]
     seen_nd[n] = memo[4][leaf]
+    if judge[4] == 2:  # RULE_BARRIER_RESIDUAL
+        _residuals(y, problem, judge[5], seen_res[n])
     count[0] = n + 1
     return n
 
 
 def _beats(i, best, seen, rule):
     """Whether visit ``i`` is better than visit ``best`` (``tree.better``; both admissible)."""
+    order = _residual_order(seen[8][i], seen[8][best]) if rule == 2 else 0
     return _better(
-        seen[2][i], _popcount(seen[0][i]), seen[2][best], _popcount(seen[0][best]), True, rule, _TIE
+        seen[2][i], _popcount(seen[0][i]), seen[2][best], _popcount(seen[0][best]), True, rule, _TIE, order
     )
 
 
@@ -512,6 +540,9 @@ def _search_exhaustive(memo, problem, judge):
     best_y = np.zeros(nv)
     best_damp = np.zeros(memo[3].shape[1])
     best_nd = 0
+    n_levels = problem[2].shape[0] - 1
+    residuals = np.zeros(n_levels)
+    best_residuals = np.zeros(n_levels)
     for c in range(np.int64(1) << j):
         mask = np.int64(0)
         for k in range(j):
@@ -523,8 +554,13 @@ def _search_exhaustive(memo, problem, judge):
             continue
         norm = np.sqrt(_dot(y, y))
         on = _popcount(mask)
-        if _better(norm, on, best_norm, best_on, has_best, rule, _TIE):
+        order = 0
+        if rule == 2:  # RULE_BARRIER_RESIDUAL
+            _residuals(y, problem, judge[5], residuals)
+            order = _residual_order(residuals, best_residuals) if has_best else 0
+        if _better(norm, on, best_norm, best_on, has_best, rule, _TIE, order):
             has_best, best_norm, best_on, best_mask = True, norm, on, mask
+            best_residuals[:] = residuals
             best_y[:] = y
             best_damp[:] = memo[3][leaf]
             best_nd = memo[4][leaf]
@@ -651,7 +687,14 @@ def _solve_step(
         row_norms[k] = np.sqrt(_dot(rows[k], rows[k]))
     width = max(n_levels, 1)
     problem = (A, r, eq_start, rows, rates, act_start, modes, last, (_RANK_TOLERANCE, _CONDITION, _MARGIN))
-    judge = (rows, outward, allowance, row_norms, rule)
+    ties = np.ones(n_levels)  # the barrier-residual rule's tie per level: 1e-6 ||r_i|| + 1e-12
+    if rule == 2:
+        for level in range(n_levels):
+            norm = 0.0
+            for e in range(eq_start[level], eq_start[level + 1]):
+                norm += r[e] * r[e]
+            ties[level] = _RESIDUAL_TIE * np.sqrt(norm) + _RATE_FLOOR
+    judge = (rows, outward, allowance, row_norms, rule, ties)
     everything = (np.int64(1) << j) - 1
     found = True
     if j == 0:  # no set-based task active: the recursion alone (LevelRecursion.solve)
@@ -676,9 +719,10 @@ def _solve_step(
             np.empty((capacity, width)),
             np.empty(capacity, dtype=np.int64),
             np.zeros(1, dtype=np.int64),
+            np.zeros((capacity if rule == 2 else 1, n_levels)),
         )
         memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity)
-        if rule == 1:
+        if rule != 0:  # the barrier rules
             index = _search_by_count(memo, problem, judge, seen)
         else:
             index = _search_eligible(memo, problem, judge, seen, rates, sides)
@@ -725,14 +769,14 @@ def _solve_step(
 def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv_sqrt, weighted, judge):
     """``saturation.saturate_in_null_space`` with ``no_further_out``: (zeta, held sorted)."""
     A, r, eq_start, rows, rates, act_start, modes, _, tolerances = problem
-    _, outward, allowance, row_norms, rule = judge
+    _, outward, allowance, row_norms, rule, _ = judge
     nv = limits_y.shape[0]
     j = rows.shape[0]
     n_levels = eq_start.shape[0] - 1
     reference = zeta / w_inv_sqrt if weighted else zeta
     bound = np.empty(j)
     for k in range(j):
-        a_k = allowance[k] if rule == 1 else 0.0
+        a_k = allowance[k] if rule != 0 else 0.0
         bound[k] = max(outward[k] * _dot(rows[k], reference), a_k)
     last = -1  # the last level with rows on this branch
     for level in range(n_levels):
@@ -795,6 +839,7 @@ def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv
 
 _RANK_TOLERANCE, _CONDITION, _MARGIN = RANK_TOLERANCE, kernels.FAST_PATH_CONDITION, kernels.FAST_PATH_MARGIN
 _RATE_TOLERANCE, _RATE_FLOOR, _TIE, _UPPER = RATE_TOLERANCE, RATE_FLOOR, NORM_TIE_TOLERANCE, UPPER
+_RESIDUAL_TIE = RESIDUAL_TIE_TOLERANCE
 
 if kernels.numba is not None:
     _njit = kernels.numba.njit(cache=True, fastmath=False, nogil=True)
@@ -802,6 +847,8 @@ if kernels.numba is not None:
     _popcount = _njit(_popcount)
     _better = _njit(_better)
     _comb = _njit(_comb)
+    _residuals = _njit(_residuals)
+    _residual_order = _njit(_residual_order)
     _level_size = _njit(_level_size)
     _level_rows = _njit(_level_rows)
     _check = _njit(_check)

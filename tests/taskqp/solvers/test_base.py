@@ -18,6 +18,7 @@ BUILT_IN = {
     "stpik-exhaustive": (taskqp.STPIK, {"search": "exhaustive", "saturation": "null-space"}),
     "stpik-thesis": (taskqp.STPIK, {"search": "fast", "saturation": "scale", "admissibility": "thesis"}),
     "stpik-sns": (taskqp.STPIK, {"search": "fast", "saturation": "null-space"}),
+    "stpik-residual": (taskqp.STPIK, {"search": "fast", "admissibility": "barrier-residual"}),
     "hqp-proxqp": (taskqp.HQP, {"backend": "proxqp"}),
     "hqp-osqp": (taskqp.HQP, {"backend": "osqp"}),
     "hqp-clarabel": (taskqp.HQP, {"backend": "clarabel"}),

@@ -7,6 +7,7 @@ import taskqp
 import tasks
 from taskqp import STPIK, Hierarchy
 from taskqp.solvers.evaluation import ActiveRow
+from taskqp.solvers.stpik import kernels
 from taskqp.solvers.stpik.tree import RATE_TOLERANCE, admissibility_check, better
 from tasks import Side
 
@@ -176,11 +177,22 @@ def test_residual_preference_order(candidate, best, expected):
     assert better(candidate, best, "barrier-residual") is expected
 
 
-def test_residual_rule_runs_the_python_search(jaco2):
-    """The compiled search covers "barrier" and "thesis"; "barrier-residual" gets no compiled
-    configuration, so its steps are the Python search's."""
-    from taskqp.solvers.stpik.solver import COMPILED_RULES
+@pytest.mark.skipif(not kernels.available(), reason="numba is not installed")
+@pytest.mark.parametrize("search", ["exhaustive", "fast"])
+def test_compiled_residual_rule_picks_the_branch_meeting_the_equality_task(search):
+    """The compiled search under "barrier-residual" takes the branch the Python search takes on
+    the two-band-tasks tree (b on, the equality task met), under "barrier" the other one."""
+    from taskqp.solvers.stpik import tree_kernel
+    from taskqp.solvers.stpik.packed import pack
 
-    hierarchy = Hierarchy([tasks.EndEffectorPosition(jaco2, [0.3, 0.0, 0.5])])
-    assert "barrier-residual" not in COMPILED_RULES
-    assert STPIK(hierarchy, admissibility="barrier-residual")._compiled_config(1) is None
+    tree, _ = _two_band_tasks_tree("barrier")
+    limits = np.full(3, np.inf)
+    chosen = {}
+    for rule in ("barrier", "barrier-residual"):
+        config = tree_kernel.make_config(
+            [(kernels.MODE_NONE, 0.0, 0.0)] * 3, limits, np.zeros(3), np.ones(3), False, rule, search, "scale"
+        )
+        result = tree_kernel.solve_packed(pack(list(tree.equality), list(tree.active), 3), config)
+        chosen[rule] = result.flags
+        assert result.admissible
+    assert chosen == {"barrier": (True, False), "barrier-residual": (False, True)}

@@ -20,7 +20,7 @@ pytestmark = pytest.mark.skipif(not kernels.available(), reason="numba is not in
 OPTIONS = [
     (search, rule, saturation)
     for search in ("fast", "exhaustive")
-    for rule in ("barrier", "thesis")
+    for rule in ("barrier", "thesis", "barrier-residual")
     for saturation in ("null-space", "scale")
 ]
 STRATEGIES = (SingularRegionDamping(), NoDamping(), ConstantDamping(0.02))
@@ -111,6 +111,22 @@ def test_compiled_step_equals_python_path(search, rule, saturation):
         assert saturated >= 5  # the null-space saturation ran and held components
 
 
+@pytest.mark.parametrize("search", ["fast", "exhaustive"])
+def test_residual_rule_changes_some_picks(search):
+    """On 200 random steps (those of the equality test first) the "barrier-residual" preference
+    picks another branch than "barrier" in some (so the equality under it covers the residual ordering), and
+    the compiled search agrees with the Python one on those too."""
+    rng = np.random.default_rng(11)
+    differ = 0
+    for trial in range(200):
+        situation = _situation(rng, j=trial % 11)
+        barrier, _ = _both(*situation, search, "barrier", "scale")
+        residual, python = _both(*situation, search, "barrier-residual", "scale")
+        _agree(residual, python, 1e-12)
+        differ += residual.flags != barrier.flags
+    assert differ >= 3
+
+
 def test_compiled_step_with_a_small_tree_memo():
     """With room for only 3 remembered nodes the searches recompute (the scratch slots) and
     still equal the Python path."""
@@ -118,7 +134,7 @@ def test_compiled_step_with_a_small_tree_memo():
     overflowed = 0
     for trial in range(40):
         situation = _situation(rng, j=4 + trial % 7)
-        rule = ("barrier", "thesis")[trial % 2]
+        rule = ("barrier", "thesis", "barrier-residual")[trial % 3]
         search = ("fast", "fast", "exhaustive", "exhaustive")[trial % 4]
         compiled, python = _both(*situation, search, rule, "null-space", capacity=3)
         _agree(compiled, python, 1e-12)  # asserts flags, counts, held joints, zeta, damping
@@ -184,7 +200,7 @@ def test_stpik_compiled_on_bench_problem_c(search):
     (c) problems, j = 0..10, under both rules; the compiled path is the one taken."""
     for j in range(11):
         hierarchy, state = problem_c(j)
-        for rule in ("barrier", "thesis"):
+        for rule in ("barrier", "thesis", "barrier-residual"):
             solver = STPIK(hierarchy, search=search, admissibility=rule)
             report = solver.solve(state)
             # the evaluation STPIK itself uses (compiled where covered: a zero rate there may be
