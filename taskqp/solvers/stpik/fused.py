@@ -21,8 +21,8 @@ import numpy as np
 
 from robots.jit import njit
 from taskqp.solvers.stpik import tree_kernel
-from taskqp.solvers.stpik.compiled_evaluation import TaskTable
 from taskqp.solvers.stpik.tree_kernel import CompiledConfig
+from taskqp.solvers.task_table import TaskTable
 from tasks.compiled import OK, evaluate_activated
 
 #: ``step_status`` of :func:`evaluate_and_solve` besides tree_kernel's STATUS_OK / NOT_FINITE:
