@@ -85,6 +85,8 @@ COLUMNS_REFERENCE = 13
 
 #: Status codes of :func:`evaluate_activated`.
 OK, NON_FINITE, EULER_SINGULAR = 0, 1, 2
+#: :func:`evaluate_bounds` gives the kept rows as the bits of an int64 up to this many set-based tasks.
+KEY_BITS = 62
 
 _FRAME_KINDS = {
     FramePose: FRAME_POSE,
@@ -603,7 +605,177 @@ def _evaluate_activated(
     return n_active, 0
 
 
+def _set_based_row(
+    kind: int,
+    ints: np.ndarray,
+    joints: np.ndarray,
+    geometry: np.ndarray,
+    R: np.ndarray,
+    p: np.ndarray,
+    point: np.ndarray,
+    point_b: np.ndarray,
+    gradient: np.ndarray,
+    T: np.ndarray,
+    J: np.ndarray,
+    J_b: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """The Jacobian row c (nv,) of a set-based task (its row ``ints``), unweighted, into ``out``:
+    e_i^T of a joint limit (Eq. 4.32), a row of T(eta2) for a roll/pitch/yaw limit (Eq. 2.13),
+    g^T J_pos for a point task (Eq. 4.30, 4.39; ``SelfHit``: g^T (J_a - J_b)), with the
+    point(s) and gradient g that :func:`_set_based_value` wrote. ``J``, ``J_b``: (6, nv) scratch."""
+    nv = out.shape[0]
+    for c in range(nv):
+        out[c] = 0.0
+    if kind == 10:
+        out[ints[7]] = 1.0
+    elif kind == 11:
+        for c in range(3):
+            out[3 + c] = T[ints[6], c]
+    else:
+        point_jacobian(joints, geometry, R, p, ints[4], point, J)
+        if kind == 13:
+            point_jacobian(joints, geometry, R, p, ints[5], point_b, J_b)
+            for c in range(nv):
+                for a in range(3):
+                    J[a, c] -= J_b[a, c]
+        for c in range(nv):
+            out[c] = gradient[0] * J[0, c] + gradient[1] * J[1, c] + gradient[2] * J[2, c]
+
+
+def _evaluate_bounds(
+    configuration: np.ndarray,
+    dt: float,
+    limits: np.ndarray,
+    margin: float,
+    joints: np.ndarray,
+    geometry: np.ndarray,
+    ints: np.ndarray,
+    floats: np.ndarray,
+    references: np.ndarray,
+    ones: np.ndarray,
+    A: np.ndarray,
+    r: np.ndarray,
+    rows: np.ndarray,
+    rates: np.ndarray,
+    levels: np.ndarray,
+    sides: np.ndarray,
+    errors: np.ndarray,
+    active: np.ndarray,
+    C: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    kept: np.ndarray,
+) -> tuple[int, int, int, int]:
+    """A task table at one configuration as HQP's evaluation needs it: the equality rows and CLIK
+    rates, every task's error and the activity of the set-based tasks (all three by
+    :func:`evaluate_activated`, unweighted), and the rate bounds of the set-based rows that can
+    bind within the velocity limits (``taskqp.solvers.hqp.rows``).
+
+    A set-based task of value sigma gives the row lo <= c zeta <= hi with
+    lo = (sigma_s,l - sigma) / dt, hi = (sigma_s,u - sigma) / dt (-inf/inf for an absent side;
+    its next-step value within the safety thresholds, Fig. 4.1). With L = sum_i |c_i| b_i over
+    the nonzero c_i (every b_i finite; for a joint limit L = b_i) the row is kept unless
+    lo < -(L + margin) and hi > L + margin.
+
+    Args:
+        configuration: Pinocchio configuration (nq,).
+        dt: the control period [s].
+        limits: the velocity limits b (nv,) (inf: none).
+        margin: the pruning margin [task units/s].
+        joints, geometry: the :class:`robots.chain.KinematicChain` arrays.
+        ints, floats, references: the task table, as :func:`evaluate_activated` takes it.
+        ones: (nv,) ones (the unweighted columns).
+        A, r, rows, rates, levels, sides, errors, active: :func:`evaluate_activated`'s outputs
+            (``rows``, ``rates``: the activated rows, not HQP's; scratch here).
+        C, lower, upper: outputs with one slot per set-based task: the kept rows (unweighted)
+            and their rate bounds, the first ``n_kept`` slots filled, in table order.
+        kept: (n,) int64 output: the table indices of the kept rows (first ``n_kept``).
+
+    Returns:
+        (n_active, n_kept, key, status): ``key`` the kept rows as bits (bit j: the j-th
+        set-based task of the table kept; -1 with more than :data:`KEY_BITS` set-based tasks),
+        status as :func:`evaluate_activated`'s (NON_FINITE also for a non-finite set-based
+        value or row).
+    """
+    n_active, status = evaluate_activated(
+        configuration,
+        joints,
+        geometry,
+        ints,
+        floats,
+        references,
+        ones,
+        A,
+        r,
+        rows,
+        rates,
+        levels,
+        sides,
+        errors,
+        active,
+    )
+    if status != 0:
+        return n_active, 0, -1, status
+    nj, nv = joints.shape[0], A.shape[1]
+    R = np.empty((nj, 3, 3))
+    p = np.empty((nj, 3))
+    joint_poses(configuration, joints, geometry, R, p)
+    J = np.empty((6, nv))
+    J_b = np.empty((6, nv))
+    point, point_b, gradient = np.empty(3), np.empty(3), np.empty(3)
+    rpy, T = np.empty(3), np.empty((3, 3))
+    euler = False
+    checksum = 0.0
+    n_kept = 0
+    key = 0
+    ordinal = -1
+    for i in range(ints.shape[0]):
+        kind = ints[i, 0]
+        if kind < 10:
+            continue
+        ordinal += 1
+        if kind == 11 and not euler:
+            _vehicle_euler(configuration, rpy, T)  # not singular: evaluate_activated checked it
+            euler = True
+        f = floats[i]
+        value = _set_based_value(kind, ints[i], f, configuration, R, p, rpy, point, point_b, gradient)
+        checksum += value
+        lo = -np.inf if np.isnan(f[0]) else (f[0] - value) / dt
+        hi = np.inf if np.isnan(f[3]) else (f[3] - value) / dt
+        if kind == 10:
+            reach = limits[ints[i, 7]] + margin
+            keep = lo >= -reach or hi <= reach
+            if keep:
+                _set_based_row(
+                    kind, ints[i], joints, geometry, R, p, point, point_b, gradient, T, J, J_b, C[n_kept]
+                )
+        else:
+            row = C[n_kept]
+            _set_based_row(kind, ints[i], joints, geometry, R, p, point, point_b, gradient, T, J, J_b, row)
+            keep = False
+            reach = 0.0
+            for c in range(nv):
+                checksum += row[c]
+                if row[c] != 0.0:
+                    if not np.isfinite(limits[c]):
+                        keep = True
+                    reach += abs(row[c]) * limits[c]
+            reach += margin
+            keep = keep or lo >= -reach or hi <= reach
+        if keep:
+            lower[n_kept], upper[n_kept], kept[n_kept] = lo, hi, i
+            n_kept += 1
+            if key >= 0:
+                key = key | (1 << ordinal) if ordinal < KEY_BITS else -1
+    if not np.isfinite(checksum):
+        return n_active, n_kept, key, 1
+    return n_active, n_kept, key, 0
+
+
 evaluate_activated = njit(_evaluate_activated)
+evaluate_bounds = njit(_evaluate_bounds)
+_set_based_row = njit(_set_based_row)
 set_based_depths = njit(_set_based_depths)
 _set_based_value = njit(_set_based_value)
 _rotation_to_quaternion = njit(_rotation_to_quaternion)
@@ -617,9 +789,11 @@ __all__ = [
     "COLUMNS_FLOAT",
     "COLUMNS_INT",
     "COLUMNS_REFERENCE",
+    "KEY_BITS",
     "SHAPES",
     "encode_shape",
     "evaluate_activated",
+    "evaluate_bounds",
     "set_based_depths",
     "task_row",
     "write_parameters",

@@ -45,6 +45,21 @@ class SolverReport:
         """True when the solution was scaled down to respect velocity limits."""
         return self.scale < 1.0
 
+    @classmethod
+    def trusted(cls, fields: dict):
+        """A report from every one of its fields, without the frozen dataclass' per-field
+        ``object.__setattr__`` (the solvers' hot path; ~4x cheaper than the constructor).
+
+        Args:
+            fields: a value for each field of the class (all of them, nothing else).
+
+        Returns:
+            The report, equal to ``cls(**fields)``.
+        """
+        report = object.__new__(cls)
+        report.__dict__.update(fields)
+        return report
+
 
 @dataclass(frozen=True)
 class STPIKReport(SolverReport):
@@ -54,21 +69,6 @@ class STPIKReport(SolverReport):
 
     held_at_limit: tuple[int, ...] = ()
     at_limit: tuple[int, ...] = ()
-
-    @classmethod
-    def trusted(cls, fields: dict) -> STPIKReport:
-        """A report from every one of its fields, without the frozen dataclass' per-field
-        ``object.__setattr__`` (the solver's hot path; ~4x cheaper than the constructor).
-
-        Args:
-            fields: a value for each field of the class (all of them, nothing else).
-
-        Returns:
-            The report, equal to ``STPIKReport(**fields)``.
-        """
-        report = object.__new__(cls)
-        report.__dict__.update(fields)
-        return report
 
 
 @dataclass(frozen=True)

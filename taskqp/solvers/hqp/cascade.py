@@ -48,6 +48,7 @@ from taskqp.hierarchy.levels import Hierarchy
 from taskqp.solvers.base import DEFAULT_DT, velocity_bounds
 from taskqp.solvers.evaluation import Evaluation, Evaluator, LevelRows
 from taskqp.solvers.hqp.backends import BACKENDS, make_backend, require
+from taskqp.solvers.hqp.compiled_step import compiled_step
 from taskqp.solvers.hqp.daqp_native import DAQPHierarchy
 from taskqp.solvers.hqp.problem import (
     Constraints,
@@ -101,6 +102,9 @@ class HQP:
     :mod:`taskqp.solvers.safety` on the exactly integrated step (default on). ``prune_rows``:
     leave out the set-based rows that cannot bind within the velocity limits
     (:mod:`taskqp.solvers.hqp.rows`; the solution is the same; False: every row, as before).
+    ``compiled``: with ``prune_rows``, evaluate the tasks in one numba call where
+    :mod:`tasks.compiled` covers them (:mod:`taskqp.solvers.hqp.compiled_rows`; None: on unless
+    ``TASKQP_COMPILED=0`` or ``kernels.use_compiled(False)``; False: the Python path).
     """
 
     name = "hqp"
@@ -118,6 +122,7 @@ class HQP:
         backend_options: dict | None = None,
         safety_check: bool = True,
         prune_rows: bool = True,
+        compiled: bool | None = None,
     ) -> None:
         if not isinstance(hierarchy, Hierarchy):
             raise TaskqpError(f"HQP needs a taskqp.Hierarchy, got {type(hierarchy).__name__}")
@@ -153,7 +158,9 @@ class HQP:
         self._fallbacks: list[str] = []  # this step's fallbacks, for the report
         self._version = hierarchy.version
         self.prune_rows = bool(prune_rows)
-        self._evaluator = self._make_evaluator()
+        self.compiled = compiled
+        self._label = f"{self.name}-{backend}"
+        self._set_evaluator()
         self._safety = OneStepSafety(hierarchy) if safety_check else None  # taskqp.solvers.safety
 
     def use_control_period(self, dt: float) -> None:
@@ -166,12 +173,18 @@ class HQP:
         dt = as_scalar(dt, "dt", positive=True)
         if dt != self.dt:
             self.dt = dt
-            self._evaluator = self._make_evaluator()
+            self._set_evaluator()
 
-    def _make_evaluator(self) -> BindingRowsEvaluator | Evaluator:
+    def _set_evaluator(self) -> None:
+        """The evaluator for dt, and daqp-hierarchical's compiled step where it is compiled."""
+        self._evaluator: BindingRowsEvaluator | Evaluator
+        self._compiled_step = None
         if self.prune_rows:
-            return BindingRowsEvaluator(self.hierarchy, self.dt)
-        return Evaluator(self.hierarchy, set_based="bounds", dt=self.dt)
+            self._evaluator = BindingRowsEvaluator(self.hierarchy, self.dt, self.compiled)
+            if self._native is not None and self._evaluator.compiled is not None:
+                self._compiled_step = compiled_step
+        else:
+            self._evaluator = Evaluator(self.hierarchy, set_based="bounds", dt=self.dt)
 
     def evaluate(self, state, t: float = 0.0) -> Evaluation:
         """The tasks' rows this solver's QPs are built from (the set-based rows that can bind,
@@ -269,16 +282,21 @@ class HQP:
             raise SolverError(f"HQP backend {self.backend!r} is not DAQP's native hierarchy")
         zeta, status, ok, iterations = self._native.solve(levels, self.weights, self.velocity_limits)
         if not ok or not np.all(np.isfinite(zeta)):
-            if self.fallback is None:
-                raise SolverError(f"HQP: backend 'daqp-hierarchical' failed: status {status}", status=status)
-            self._fallbacks.append(f"hierarchy: cascade on {self.fallback} (daqp-hierarchical: {status})")
-            return self._cascade(levels)
+            return self._after_hierarchy_failed(levels, status)
         zeta = np.clip(zeta, -self.velocity_limits, self.velocity_limits)
         return zeta, {
             "status": [status],
             "iterations": [iterations],
             "damping": self._damping,
         }
+
+    def _after_hierarchy_failed(self, levels: tuple[LevelRows, ...], status: str) -> tuple[np.ndarray, dict]:
+        """daqp-hierarchical failed (status, or a non-finite answer): the cascade on the
+        fallback backend, or SolverError without one."""
+        if self.fallback is None:
+            raise SolverError(f"HQP: backend 'daqp-hierarchical' failed: status {status}", status=status)
+        self._fallbacks.append(f"hierarchy: cascade on {self.fallback} (daqp-hierarchical: {status})")
+        return self._cascade(levels)
 
     # ------------------------------------------------------------------ public
     def solve(self, state, t: float = 0.0) -> HQPReport:
@@ -299,53 +317,96 @@ class HQP:
             self._version = self.hierarchy.version
             if self._qp_backend is not None:
                 self._qp_backend.reset()
+        self._fallbacks = []
+        if self._compiled_step is not None:
+            report = self._compiled_step(self, state, t, start, BINDING_TOLERANCE)
+            if report is not None:
+                return report
         evaluator = self._evaluator
         if isinstance(evaluator, BindingRowsEvaluator):
             evaluation, clear = evaluator.evaluate_rows(state, t, self.velocity_limits)
         else:
             evaluation, clear = evaluator.evaluate(state, t), False
-        self._fallbacks = []
         solve = self._hierarchical if self._native is not None else self._cascade
         zeta, info = solve(evaluation.levels)
         if not np.all(np.isfinite(zeta)):
             raise SolverError(
                 f"HQP ({self.backend}) produced a non-finite solution; check the tasks' Jacobians and gains"
             )
-        # clear: every set-based task a joint limit no velocity within the limits takes past its
-        # safety threshold in one step (taskqp.solvers.hqp.rows), so the check would pass as is
+        return self._report(state, evaluation, clear, zeta, info, start)
+
+    def _report(
+        self, state, evaluation: Evaluation, clear: bool, zeta: np.ndarray, info: dict, start: float
+    ) -> HQPReport:
+        """The step's report from its evaluation and solution: the one-step safety check
+        (skipped when ``clear``: every set-based task a joint limit no velocity within the
+        limits takes past its safety threshold in one step, taskqp.solvers.hqp.rows, so it
+        would pass as is), the slacks and binding tasks at the checked zeta."""
         checker = None if clear else self._safety
         safety = checker.check(state, zeta, self.dt) if checker is not None else None
         if safety is not None:
             zeta = safety.zeta
-        slacks, binding = self._set_based_outcome(evaluation, zeta)
-        return HQPReport(
-            zeta=zeta,
-            solver=f"{self.name}-{self.backend}",
-            active=evaluation.active,
-            branch=binding,
-            branches_evaluated=1,
-            admissible=all(abs(v) <= BINDING_TOLERANCE for v in slacks.values()),
-            task_errors=evaluation.task_errors,
-            damping=info["damping"],
-            scale=1.0,
-            time_s=time.perf_counter() - start,
-            slacks=slacks,
-            qps=len(info["status"]),
-            iterations=tuple(info["iterations"]),
-            status=tuple(info["status"]),
-            fallbacks=tuple(self._fallbacks),
-            safety_factor=1.0 if safety is None else safety.factor,
-            safety_deepened=() if safety is None else safety.deepened,
+        slacks, binding, admissible = self._set_based_outcome(evaluation, zeta)
+        return self.report(
+            zeta,
+            evaluation.active,
+            binding,
+            admissible,
+            evaluation.task_errors,
+            info,
+            slacks,
+            1.0 if safety is None else safety.factor,
+            () if safety is None else safety.deepened,
+            start,
+        )
+
+    def report(
+        self,
+        zeta: np.ndarray,
+        active: tuple,
+        binding: tuple[str, ...],
+        admissible: bool,
+        task_errors: dict[str, float],
+        info: dict,
+        slacks: dict[str, float],
+        safety_factor: float,
+        safety_deepened: tuple[str, ...],
+        start: float,
+    ) -> HQPReport:
+        """The :class:`HQPReport` of a step (every field; ``info``: the solve's status,
+        iterations and damping; ``start``: the step's perf_counter start [s])."""
+        return HQPReport.trusted(  # every field of HQPReport (tests/taskqp/solvers/hqp/test_compiled_rows.py)
+            {
+                "zeta": zeta,
+                "solver": self._label,
+                "active": active,
+                "branch": binding,
+                "branches_evaluated": 1,
+                "admissible": admissible,
+                "task_errors": task_errors,
+                "damping": info["damping"],
+                "scale": 1.0,
+                "time_s": time.perf_counter() - start,
+                "safety_factor": safety_factor,
+                "safety_deepened": safety_deepened,
+                "slacks": slacks,
+                "qps": len(info["status"]),
+                "iterations": tuple(info["iterations"]),
+                "status": tuple(info["status"]),
+                "fallbacks": tuple(self._fallbacks),
+            }
         )
 
     def _set_based_outcome(
         self, evaluation: Evaluation, zeta: np.ndarray
-    ) -> tuple[dict[str, float], tuple[str, ...]]:
-        """Each set-based task's slack at the solution, and the tasks whose inequality binds
-        (a dropped row's slack is 0 and it does not bind: :mod:`taskqp.solvers.hqp.rows`)."""
+    ) -> tuple[dict[str, float], tuple[str, ...], bool]:
+        """Each set-based task's slack at the solution, the tasks whose inequality binds (a
+        dropped row's slack is 0 and it does not bind: :mod:`taskqp.solvers.hqp.rows`), and
+        whether every slack is within BINDING_TOLERANCE (admissible)."""
         evaluator = self._evaluator
         slacks = evaluator.zero_slacks() if isinstance(evaluator, BindingRowsEvaluator) else {}
         binding: list[str] = []
+        admissible = True
         for rows in evaluation.levels:
             if not rows.k:
                 continue
@@ -354,11 +415,14 @@ class HQP:
             tight = (np.abs(rate - rows.upper) <= BINDING_TOLERANCE) | (
                 np.abs(rate - rows.lower) <= BINDING_TOLERANCE
             )
-            for name, v, is_tight in zip(rows.set_names, slack, tight):
-                slacks[name] = float(v)
-                if is_tight or abs(v) > BINDING_TOLERANCE:
+            for name, v, is_tight in zip(rows.set_names, slack.tolist(), tight.tolist()):
+                slacks[name] = v
+                if abs(v) > BINDING_TOLERANCE:
+                    admissible = False
                     binding.append(name)
-        return slacks, tuple(binding)
+                elif is_tight:
+                    binding.append(name)
+        return slacks, tuple(binding), admissible
 
 
 __all__ = [

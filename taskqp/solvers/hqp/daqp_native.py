@@ -13,6 +13,11 @@ their violation is measured in units of ||c|| (the cascade's slack when one row 
 violated; a different weighting when several rows of one level are violated at once).
 Levels, from the top: velocity bounds, the definitions of y and u (both always satisfiable),
 the hierarchy's levels, the minimum-norm level.
+
+A step's rows are written into the problem either level by level from
+:class:`~taskqp.solvers.evaluation.LevelRows` (:meth:`DAQPHierarchy.solve`) or, from the compiled
+evaluation's stacked buffers (:class:`taskqp.solvers.hqp.compiled_rows.BoundsTable`), by one
+numba call (:meth:`DAQPHierarchy.solve_kept`); both write the same numbers.
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from robots.jit import njit
 from taskqp.solvers.hqp.backends import require
 from taskqp.solvers.hqp.problem import LevelRows
 
@@ -46,8 +52,15 @@ EXIT_FLAGS = {
 }
 
 
+_STATUS: dict[int, str] = {}
+
+
 def exit_status(flag: int) -> str:
-    return f"{EXIT_FLAGS.get(flag, 'unknown')} (exitflag {flag})"
+    """DAQP's exit flag as a status string, e.g. "optimal (exitflag 1)"."""
+    status = _STATUS.get(flag)
+    if status is None:
+        status = _STATUS[flag] = f"{EXIT_FLAGS.get(flag, 'unknown')} (exitflag {flag})"
+    return status
 
 
 class _Template:
@@ -86,6 +99,11 @@ class _Template:
             offset += m
             ends.append(row)
         self.break_points = np.array(ends, dtype=np.intc)
+        #: the bound rows of the stacked equality rows and of the stacked set-based rows, in order
+        self.equality_rows = np.array(
+            [i for s in self.equality_slices[:-1] for i in range(s.start, s.stop)], dtype=np.int64
+        )
+        self.set_rows = np.array([i for s in self.set_slices for i in range(s.start, s.stop)], dtype=np.int64)
         self.model: Any = None  # the daqp.Model solving this layout's problem, set up on first use
 
     @property
@@ -111,6 +129,39 @@ class _Template:
                 np.minimum(rows.upper, DAQP_INF, out=upper[rs])
                 np.maximum(rows.lower, -DAQP_INF, out=lower[rs])
 
+
+def _fill_packed(
+    A: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+    A_eq: np.ndarray,
+    r_eq: np.ndarray,
+    equality_rows: np.ndarray,
+    C: np.ndarray,
+    c_lower: np.ndarray,
+    c_upper: np.ndarray,
+    set_rows: np.ndarray,
+) -> None:
+    """:meth:`_Template.fill` from stacked rows: the y definitions' rows -A_eq (the first rows of
+    A), the references r_eq as both bounds of their rows ``equality_rows``, the first
+    len(set_rows) set-based rows of C with their bounds (within DAQP's infinity) at
+    ``set_rows`` (A's row = bound row - nv)."""
+    nv = A_eq.shape[1]
+    n_bounds = upper.shape[0] - A.shape[0]
+    for i in range(A_eq.shape[0]):
+        for c in range(nv):
+            A[i, c] = -A_eq[i, c]
+        upper[equality_rows[i]] = r_eq[i]
+        lower[equality_rows[i]] = r_eq[i]
+    for j in range(set_rows.shape[0]):
+        row = set_rows[j]
+        for c in range(nv):
+            A[row - n_bounds, c] = C[j, c]
+        upper[row] = min(c_upper[j], DAQP_INF)
+        lower[row] = max(c_lower[j], -DAQP_INF)
+
+
+_fill_packed = njit(_fill_packed)
 
 #: Templates kept per hierarchy (one per layout met: the set-based rows kept vary with the
 #: state, taskqp.solvers.hqp.rows); beyond this many the cache starts afresh.
@@ -193,6 +244,36 @@ class DAQPHierarchy:
             t.model = None
             return self.solve_problem(t.problem)
         return t.model.solve()
+
+    def solve_kept(self, table, n_kept: int, key: int, weights: np.ndarray, limits: np.ndarray) -> tuple:
+        """DAQP's solve of the compiled evaluation's step: its stacked rows written into the
+        layout's problem in one call (the numbers :meth:`solve` writes from the same rows).
+
+        Args:
+            table: a :class:`taskqp.solvers.hqp.compiled_rows.BoundsTable` holding the step.
+            n_kept: its kept set-based rows.
+            key: evaluate_bounds' key of the kept rows.
+            weights: W (nv,) of the minimum-norm level.
+            limits: the velocity limits b (nv,).
+
+        Returns:
+            DAQP's (x, fval, exitflag, info) (x: the lifted variable, zeta its first nv entries).
+        """
+        layout = table.layout(n_kept, table.key(n_kept, key))
+        t = self._template(layout, weights, limits)
+        _fill_packed(
+            t.A,
+            t.bupper,
+            t.blower,
+            table.A,
+            table.r,
+            t.equality_rows,
+            table.C,
+            table.lower,
+            table.upper,
+            t.set_rows,
+        )
+        return self._solve_in_model(t)
 
     def solve(
         self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray

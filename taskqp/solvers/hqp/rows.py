@@ -10,10 +10,14 @@ never active, so dropping it leaves every level's set of optima, hence the solut
 whose rate cannot reach them within the velocity limits over one step is such a row; its
 slack (0) and its not binding are what the report gives for it.
 
-Joint limits (:class:`tasks.JointLimit`, c = e_i, L = b_i) are evaluated for a whole level at
-once (their values are joint coordinates); every other task as
-:class:`taskqp.solvers.evaluation.Evaluator` does, with the same formulas, so the rows kept
-are bitwise the Evaluator's.
+Where :mod:`tasks.compiled` covers the hierarchy, a step is one numba call
+(:class:`taskqp.solvers.hqp.compiled_rows.CompiledBindingRows`; ``compiled=False`` turns it
+off, and so do ``TASKQP_COMPILED=0`` and ``taskqp.solvers.stpik.kernels.use_compiled(False)``
+around building the evaluator). Otherwise, and whenever the compiled path declines a step, the
+Python path here runs, the reference: joint limits (:class:`tasks.JointLimit`, c = e_i,
+L = b_i) evaluated for a whole level at once (their values are joint coordinates); every other
+task as :class:`taskqp.solvers.evaluation.Evaluator` does, with the same formulas, so the rows
+kept are bitwise the Evaluator's.
 """
 
 from __future__ import annotations
@@ -34,7 +38,9 @@ from taskqp.solvers.evaluation import (
     rate_bounds,
     stacked_equality,
 )
+from taskqp.solvers.hqp.compiled_rows import CompiledBindingRows
 from taskqp.solvers.joint_limits import is_joint_limit, one_coordinate_joints
+from taskqp.solvers.stpik import kernels
 from tasks import JointLimit, SetBasedTask
 
 #: A set-based row is dropped only when it holds with this much to spare [task units/s] at
@@ -74,9 +80,16 @@ class _Level:
 
 class BindingRowsEvaluator:
     """``BindingRowsEvaluator(hierarchy, dt).evaluate(state, t, limits) -> Evaluation`` with
-    the set-based rows that can bind only (module doc)."""
+    the set-based rows that can bind only (module doc).
 
-    def __init__(self, hierarchy: Hierarchy, dt: float) -> None:
+    Args (constructor):
+        hierarchy: the hierarchy.
+        dt: the control period [s] of the rate bounds.
+        compiled: evaluate compiled where covered (None: ``kernels.enabled()``); False: the
+            Python path only.
+    """
+
+    def __init__(self, hierarchy: Hierarchy, dt: float, compiled: bool | None = None) -> None:
         self.hierarchy = hierarchy
         self.robot = hierarchy.robot
         self.nv = self.robot.nv
@@ -89,6 +102,11 @@ class BindingRowsEvaluator:
         self._errors_template: dict[str, float] = {}
         self._slacks_template: dict[str, float] = {}
         self._joints_exact = one_coordinate_joints(self.robot)
+        if compiled is None:
+            compiled = kernels.enabled()
+        self.compiled: CompiledBindingRows | None = (
+            CompiledBindingRows(hierarchy, self.dt, PRUNE_MARGIN, self._joints_exact) if compiled else None
+        )
 
     def zero_slacks(self) -> dict[str, float]:
         """{name: 0.0} for every enabled set-based task, in the hierarchy's order (the slacks of
@@ -126,11 +144,33 @@ class BindingRowsEvaluator:
         return self._levels
 
     def evaluate(self, state, t: float, limits: np.ndarray) -> Evaluation:
-        """:meth:`evaluate_rows`'s Evaluation alone."""
-        return self.evaluate_rows(state, t, limits)[0]
+        """:meth:`evaluate_rows`'s Evaluation alone, its arrays its own (copies of the compiled
+        evaluator's buffers)."""
+        evaluation = self.evaluate_rows(state, t, limits)[0]
+        if self.compiled is None:
+            return evaluation
+        equality = [
+            None if block is None else (block[0].copy(), block[1].copy()) for block in evaluation.equality
+        ]
+        levels = tuple(
+            LevelRows(
+                rows.index,
+                rows.equality_names,
+                rows.A.copy(),
+                rows.r.copy(),
+                rows.set_names,
+                rows.C.copy(),
+                rows.lower.copy(),
+                rows.upper.copy(),
+            )
+            for rows in evaluation.levels
+        )
+        return Evaluation(levels, evaluation.task_errors, evaluation.active, (), equality)
 
     def evaluate_rows(self, state, t: float, limits: np.ndarray) -> tuple[Evaluation, bool]:
-        """Evaluate every enabled task once; keep the set-based rows that can bind.
+        """Evaluate every enabled task once; keep the set-based rows that can bind: compiled
+        where covered (its arrays are then the compiled evaluator's buffers, overwritten by the
+        next call), else :meth:`evaluate_python`.
 
         Args:
             state: the robot state.
@@ -149,6 +189,14 @@ class BindingRowsEvaluator:
             SolverError: a Jacobian has the wrong shape, or a value, Jacobian or reference is
                 NaN/inf (named as :class:`~taskqp.solvers.evaluation.Evaluator` names it).
         """
+        if self.compiled is not None:
+            result = self.compiled.evaluate_rows(state, t, limits)
+            if result is not None:
+                return result
+        return self.evaluate_python(state, t, limits)
+
+    def evaluate_python(self, state, t: float, limits: np.ndarray) -> tuple[Evaluation, bool]:
+        """:meth:`evaluate_rows` in Python, the reference (fresh arrays at every call)."""
         nv, dt, empty, none = self.nv, self.dt, self._empty, self._none
         plan = self.plan()
         errors = dict(self._errors_template)

@@ -81,7 +81,9 @@ def test_dropped_rows_hold_with_margin_and_kept_rows_are_the_full_evaluations(ja
     for hierarchy, states in _cases(jaco2, uvms, rng):
         robot = hierarchy.robot
         b = velocity_bounds(robot)
-        lean, full = BindingRowsEvaluator(hierarchy, DT), Evaluator(hierarchy, set_based="bounds", dt=DT)
+        # the Python path, bitwise the Evaluator's rows (the compiled one: test_compiled_rows.py)
+        lean = BindingRowsEvaluator(hierarchy, DT, compiled=False)
+        full = Evaluator(hierarchy, set_based="bounds", dt=DT)
         for state in states:
             got, want = lean.evaluate(state, 0.0, b), full.evaluate(state, 0.0)
             assert got.task_errors == want.task_errors and list(got.task_errors) == list(want.task_errors)
@@ -155,7 +157,9 @@ def test_solution_is_unchanged_by_dropping_rows(jaco2, uvms, backend):
             assert list(got.slacks) == list(want.slacks)
             np.testing.assert_allclose(list(got.slacks.values()), list(want.slacks.values()), atol=tol)
             assert got.branch == want.branch and got.active == want.active
-            assert got.task_errors == want.task_errors and got.admissible == want.admissible
+            assert list(got.task_errors) == list(want.task_errors) and got.admissible == want.admissible
+            # the compiled evaluation's errors: the same formulas in another order (round-off)
+            assert got.task_errors == pytest.approx(want.task_errors, abs=1e-12)
 
 
 def test_clear_means_the_one_step_check_passes_for_every_velocity_within_the_limits(jaco2, uvms):
