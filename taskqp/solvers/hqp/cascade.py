@@ -48,7 +48,7 @@ from taskqp.hierarchy.levels import Hierarchy
 from taskqp.solvers.base import DEFAULT_DT, velocity_bounds
 from taskqp.solvers.evaluation import Evaluation, Evaluator, LevelRows
 from taskqp.solvers.hqp.backends import BACKENDS, make_backend, require
-from taskqp.solvers.hqp.compiled_step import compiled_step
+from taskqp.solvers.hqp.compiled_step import CompiledStep
 from taskqp.solvers.hqp.daqp_native import DAQPHierarchy
 from taskqp.solvers.hqp.problem import (
     Constraints,
@@ -178,11 +178,11 @@ class HQP:
     def _set_evaluator(self) -> None:
         """The evaluator for dt, and daqp-hierarchical's compiled step where it is compiled."""
         self._evaluator: BindingRowsEvaluator | Evaluator
-        self._compiled_step = None
+        self._compiled_step: CompiledStep | None = None
         if self.prune_rows:
             self._evaluator = BindingRowsEvaluator(self.hierarchy, self.dt, self.compiled)
             if self._native is not None and self._evaluator.compiled is not None:
-                self._compiled_step = compiled_step
+                self._compiled_step = CompiledStep(self._evaluator.compiled, self._native)
         else:
             self._evaluator = Evaluator(self.hierarchy, set_based="bounds", dt=self.dt)
 
@@ -359,6 +359,20 @@ class HQP:
             () if safety is None else safety.deepened,
             start,
         )
+
+    def report_constants(self) -> dict:
+        """The report fields a daqp-hierarchical step on the fast path always has the same
+        values for (the compiled path's report starts from a copy; it sets every other field)."""
+        return {
+            "solver": self._label,
+            "branches_evaluated": 1,
+            "damping": self._damping,
+            "scale": 1.0,
+            "safety_factor": 1.0,
+            "safety_deepened": (),
+            "qps": 1,
+            "fallbacks": (),
+        }
 
     def report(
         self,

@@ -14,7 +14,8 @@ singularity.
 :meth:`CompiledBindingRows.step` leaves the step in the table's buffers (:class:`BoundsTable`:
 the equality rows stacked, the kept set-based rows stacked in table order, their table
 indices, and the kept rows as the bits of an int, the key of the DAQP layout); daqp-hierarchical
-writes them into its problem in one call (:meth:`taskqp.solvers.hqp.daqp_native.DAQPHierarchy.solve_kept`).
+writes them into its problem in one call (:func:`evaluate_and_fill`, or
+:meth:`taskqp.solvers.hqp.daqp_native.DAQPHierarchy.fill_kept`).
 :meth:`CompiledBindingRows.evaluation` turns the same buffers into an
 :class:`~taskqp.solvers.evaluation.Evaluation` (views of the buffers, overwritten by the next
 step: copy what must outlive a step) for the cascade backends.
@@ -25,8 +26,10 @@ from __future__ import annotations
 import numpy as np
 
 from robots.chain import KinematicChain
+from robots.jit import njit
 from taskqp.hierarchy.levels import Hierarchy
 from taskqp.solvers.evaluation import Evaluation, LevelRows
+from taskqp.solvers.hqp.daqp_native import fill_packed
 from taskqp.solvers.joint_limits import is_joint_limit
 from taskqp.solvers.stpik.packed import SIDE_NAMES
 from taskqp.solvers.task_table import CompiledTasks, TaskTable
@@ -35,6 +38,105 @@ from tasks.compiled import KEY_BITS, OK, evaluate_bounds
 
 #: A step of the compiled evaluation: (table, n_active, n_kept, key) (:meth:`CompiledBindingRows.step`).
 Step = tuple["BoundsTable", int, int, int]
+#: :func:`evaluate_and_fill`'s ``expected`` when no template is expected (no key is negative but -1).
+NO_TEMPLATE = -2
+
+
+def _same_bits(a: float, b: float) -> bool:
+    """a and b are the same float64: equal, with the same sign (+0.0 vs -0.0 differ; a NaN is
+    never the same), so a template is reused only for the numbers it was built from."""
+    return a == b and np.signbit(a) == np.signbit(b)
+
+
+same_bits = njit(_same_bits)
+
+
+def _evaluate_and_fill(
+    configuration: np.ndarray,
+    dt: float,
+    limits: np.ndarray,
+    margin: float,
+    joints: np.ndarray,
+    geometry: np.ndarray,
+    ints: np.ndarray,
+    floats: np.ndarray,
+    references: np.ndarray,
+    weights: np.ndarray,
+    A: np.ndarray,
+    r: np.ndarray,
+    rows: np.ndarray,
+    rates: np.ndarray,
+    levels: np.ndarray,
+    sides: np.ndarray,
+    errors: np.ndarray,
+    active: np.ndarray,
+    C: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    kept: np.ndarray,
+    qp_weights: np.ndarray,
+    expected: int,
+    template_A: np.ndarray,
+    template_upper: np.ndarray,
+    template_lower: np.ndarray,
+    equality_rows: np.ndarray,
+    set_rows: np.ndarray,
+    template_key: np.ndarray,
+) -> tuple[int, int, int, int, bool]:
+    """:func:`tasks.compiled.evaluate_bounds` and, when the kept rows' key is ``expected`` (the
+    layout of the template given) and the template was built for these weights and velocity
+    limits, the step written into that DAQP template
+    (:func:`taskqp.solvers.hqp.daqp_native.fill_packed`) in the same call.
+
+    Args:
+        configuration ... kept: evaluate_bounds' arguments (``limits``: the velocity limits
+            b (nv,); ``weights``: the evaluation's column weights, not W).
+        qp_weights: W (nv,) of the minimum-norm level, as the solver has it now.
+        expected: the key of the template's layout (:data:`NO_TEMPLATE`: none).
+        template_A, template_upper, template_lower, equality_rows, set_rows: the template's
+            arrays (``_Template.fill_arguments``).
+        template_key: the (W, b) (2 nv,) the template was built for (``_Template.key``); the
+            template is filled only when W and b are these, bit for bit (:func:`same_bits`).
+
+    Returns:
+        (n_active, n_kept, key, status, filled): evaluate_bounds' four, and whether the
+        template now holds the step (else the caller fills the layout's template).
+    """
+    n_active, n_kept, key, status = evaluate_bounds(
+        configuration,
+        dt,
+        limits,
+        margin,
+        joints,
+        geometry,
+        ints,
+        floats,
+        references,
+        weights,
+        A,
+        r,
+        rows,
+        rates,
+        levels,
+        sides,
+        errors,
+        active,
+        C,
+        lower,
+        upper,
+        kept,
+    )
+    if status != OK or key < 0 or key != expected:
+        return n_active, n_kept, key, status, False
+    nv = limits.shape[0]
+    for i in range(nv):
+        if not (same_bits(qp_weights[i], template_key[i]) and same_bits(limits[i], template_key[nv + i])):
+            return n_active, n_kept, key, status, False
+    fill_packed(template_A, template_upper, template_lower, equality_rows, set_rows, A, r, C, lower, upper)
+    return n_active, n_kept, key, status, True
+
+
+evaluate_and_fill = njit(_evaluate_and_fill)
 
 
 class BoundsTable(TaskTable):
@@ -138,11 +240,8 @@ class BoundsTable(TaskTable):
         """The step's active tasks as (name, side) (Evaluation.active)."""
         if not n_active:
             return ()
-        names = self.names
-        return tuple(
-            (names[i], SIDE_NAMES[s])
-            for i, s in zip(self.active[:n_active].tolist(), self.sides[:n_active].tolist())
-        )
+        names, active, sides = self.names, self.active.tolist(), self.sides.tolist()
+        return tuple([(names[active[j]], SIDE_NAMES[sides[j]]) for j in range(n_active)])
 
 
 class CompiledBindingRows(CompiledTasks[BoundsTable]):
@@ -217,4 +316,4 @@ class CompiledBindingRows(CompiledTasks[BoundsTable]):
         return None if step is None else self.evaluation(step)
 
 
-__all__ = ["BoundsTable", "CompiledBindingRows", "Step"]
+__all__ = ["NO_TEMPLATE", "BoundsTable", "CompiledBindingRows", "Step", "evaluate_and_fill"]

@@ -17,7 +17,8 @@ the hierarchy's levels, the minimum-norm level.
 A step's rows are written into the problem either level by level from
 :class:`~taskqp.solvers.evaluation.LevelRows` (:meth:`DAQPHierarchy.solve`) or, from the compiled
 evaluation's stacked buffers (:class:`taskqp.solvers.hqp.compiled_rows.BoundsTable`), by one
-numba call (:meth:`DAQPHierarchy.solve_kept`); both write the same numbers.
+numba call (:meth:`DAQPHierarchy.fill_kept`, or within the compiled evaluation:
+:mod:`taskqp.solvers.hqp.compiled_step`); both write the same numbers.
 """
 
 from __future__ import annotations
@@ -105,6 +106,12 @@ class _Template:
         )
         self.set_rows = np.array([i for s in self.set_slices for i in range(s.start, s.stop)], dtype=np.int64)
         self.model: Any = None  # the daqp.Model solving this layout's problem, set up on first use
+        #: (W, b) (2 nv,), copies of what the template was built for: a step reuses the template
+        #: only with these (taskqp.solvers.hqp.compiled_rows.evaluate_and_fill)
+        self.key = np.concatenate((weights, limits)).astype(np.float64)
+        #: (A, bupper, blower, equality_rows, set_rows, key): the arrays a stacked step is
+        #: written into, and the template's key (evaluate_and_fill's last arguments)
+        self.fill_arguments = (self.A, self.bupper, self.blower, self.equality_rows, self.set_rows, self.key)
 
     @property
     def problem(self) -> tuple:
@@ -134,13 +141,13 @@ def _fill_packed(
     A: np.ndarray,
     upper: np.ndarray,
     lower: np.ndarray,
+    equality_rows: np.ndarray,
+    set_rows: np.ndarray,
     A_eq: np.ndarray,
     r_eq: np.ndarray,
-    equality_rows: np.ndarray,
     C: np.ndarray,
     c_lower: np.ndarray,
     c_upper: np.ndarray,
-    set_rows: np.ndarray,
 ) -> None:
     """:meth:`_Template.fill` from stacked rows: the y definitions' rows -A_eq (the first rows of
     A), the references r_eq as both bounds of their rows ``equality_rows``, the first
@@ -161,7 +168,7 @@ def _fill_packed(
         lower[row] = max(c_lower[j], -DAQP_INF)
 
 
-_fill_packed = njit(_fill_packed)
+fill_packed = njit(_fill_packed)
 
 #: Templates kept per hierarchy (one per layout met: the set-based rows kept vary with the
 #: state, taskqp.solvers.hqp.rows); beyond this many the cache starts afresh.
@@ -245,35 +252,37 @@ class DAQPHierarchy:
             return self.solve_problem(t.problem)
         return t.model.solve()
 
-    def solve_kept(self, table, n_kept: int, key: int, weights: np.ndarray, limits: np.ndarray) -> tuple:
-        """DAQP's solve of the compiled evaluation's step: its stacked rows written into the
-        layout's problem in one call (the numbers :meth:`solve` writes from the same rows).
+    def template_for(self, layout: tuple, weights: np.ndarray, limits: np.ndarray) -> _Template:
+        """The problem template of a layout ((equality rows, set-based rows) per level that has
+        any), built on first use and kept while the weights and velocity limits stay the same."""
+        return self._template(layout, weights, limits)
 
-        Args:
-            table: a :class:`taskqp.solvers.hqp.compiled_rows.BoundsTable` holding the step.
-            n_kept: its kept set-based rows.
-            key: evaluate_bounds' key of the kept rows.
-            weights: W (nv,) of the minimum-norm level.
-            limits: the velocity limits b (nv,).
+    def fill_kept(self, template: _Template, table) -> None:
+        """Write the compiled evaluation's step (a :class:`taskqp.solvers.hqp.compiled_rows.BoundsTable`
+        holding rows of the template's layout) into the template, in one call: the numbers
+        :meth:`solve` writes from the same rows."""
+        t = template
+        fill_packed(
+            t.A,
+            t.bupper,
+            t.blower,
+            t.equality_rows,
+            t.set_rows,
+            table.A,
+            table.r,
+            table.C,
+            table.lower,
+            table.upper,
+        )
+
+    def solve_template(self, template: _Template) -> tuple:
+        """DAQP's solve of a filled template in its reusable ``daqp.Model`` (:meth:`solve`'s
+        solve: the same answer as :meth:`solve_problem`, without allocating a workspace).
 
         Returns:
             DAQP's (x, fval, exitflag, info) (x: the lifted variable, zeta its first nv entries).
         """
-        layout = table.layout(n_kept, table.key(n_kept, key))
-        t = self._template(layout, weights, limits)
-        _fill_packed(
-            t.A,
-            t.bupper,
-            t.blower,
-            table.A,
-            table.r,
-            t.equality_rows,
-            table.C,
-            table.lower,
-            table.upper,
-            t.set_rows,
-        )
-        return self._solve_in_model(t)
+        return self._solve_in_model(template)
 
     def solve(
         self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray
@@ -288,4 +297,4 @@ class DAQPHierarchy:
         )
 
 
-__all__ = ["DAQPHierarchy", "exit_status"]
+__all__ = ["DAQPHierarchy", "exit_status", "fill_packed"]

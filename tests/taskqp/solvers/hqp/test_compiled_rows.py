@@ -13,10 +13,13 @@ from taskqp import HQP, Hierarchy, simulate
 from taskqp.errors import SolverError
 from taskqp.solvers.base import velocity_bounds
 from taskqp.solvers.hqp import compiled_step as compiled_step_module
+from taskqp.solvers.hqp import daqp_native
 from taskqp.solvers.hqp.compiled_outcome import finish
+from taskqp.solvers.hqp.compiled_rows import evaluate_and_fill
 from taskqp.solvers.hqp.rows import BindingRowsEvaluator
 from taskqp.solvers.report import HQPReport
 from taskqp.solvers.safety import DEPTH_TOLERANCE, ROUND_OFF, OneStepSafety
+from tasks.compiled import evaluate_bounds
 from tests.taskqp.solvers.hqp.test_rows import _cases
 from tests.taskqp.solvers.stpik.test_compiled_evaluation import (
     UVMS,
@@ -110,14 +113,14 @@ def _assert_same_step(compiled: HQP, python: HQP, state, t: float = 0.0) -> floa
 def _counting(monkeypatch):
     """Count the steps the compiled path answered (not declined)."""
     answered = [0]
-    original = compiled_step_module.compiled_step
+    original = compiled_step_module.CompiledStep.__call__
 
-    def counted(*args):
-        report = original(*args)
+    def counted(self, *args):
+        report = original(self, *args)
         answered[0] += report is not None
         return report
 
-    monkeypatch.setattr("taskqp.solvers.hqp.cascade.compiled_step", counted)
+    monkeypatch.setattr(compiled_step_module.CompiledStep, "__call__", counted)
     return answered
 
 
@@ -277,13 +280,13 @@ def test_daqp_failure_falls_back_to_the_cascade(jaco2, monkeypatch):
     problem = bench_problems(steps=4)[0]
     state = problem.states[0]
 
-    def failing(self, *args):
-        return np.zeros(1), 0.0, -4, {"iterations": 0}
+    def failing(self, template):
+        return np.zeros(template.nv + template.n_y), 0.0, -4, {"iterations": 0}
 
     def failing_levels(self, levels, weights, limits):
         return np.zeros(weights.size), "failed (exitflag -4)", False, 0
 
-    monkeypatch.setattr("taskqp.solvers.hqp.daqp_native.DAQPHierarchy.solve_kept", failing)
+    monkeypatch.setattr("taskqp.solvers.hqp.daqp_native.DAQPHierarchy.solve_template", failing)
     monkeypatch.setattr("taskqp.solvers.hqp.daqp_native.DAQPHierarchy.solve", failing_levels)
     compiled, python = _pair(problem.hierarchy)
     got, want = compiled.solve(state), python.solve(state)
@@ -315,3 +318,106 @@ def test_trusted_report_has_every_field():
     """HQPReport.trusted with every field equals the dataclass constructor's report."""
     fields = {f.name: object() for f in dataclasses.fields(HQPReport)}
     assert HQPReport.trusted(dict(fields)) == HQPReport(**fields)
+
+
+def _counting_fills(monkeypatch):
+    """Count the steps whose rows were written by DAQPHierarchy.fill_kept (not by the
+    evaluation call into the kept template)."""
+    fills = [0]
+    original = daqp_native.DAQPHierarchy.fill_kept
+
+    def counted(self, template, table):
+        fills[0] += 1
+        return original(self, template, table)
+
+    monkeypatch.setattr(daqp_native.DAQPHierarchy, "fill_kept", counted)
+    return fills
+
+
+def test_the_kept_template_is_filled_by_the_evaluation_call(jaco2, uvms, monkeypatch):
+    """States near the joint limits (layouts with and without kept rows), each solved twice in
+    a row: a step with the last step's layout is written into the kept template by the
+    evaluation call, any other by fill_kept; every report is the Python path's."""
+    fills = _counting_fills(monkeypatch)
+    rng = np.random.default_rng(5)
+    for hierarchy, states in _cases(jaco2, uvms, rng, count=10):
+        compiled, python = _pair(hierarchy)
+        fills[0] = 0
+        layouts = []
+        for state in states:
+            for _ in range(2):
+                _assert_same_step(compiled, python, state)
+                layouts.append(compiled._compiled_step._expected)
+        changes = 1 + sum(a != b for a, b in zip(layouts, layouts[1:]))
+        assert len(set(layouts)) > 2 and changes < len(layouts) // 2 + 1
+        assert fills[0] == changes  # one fill_kept per change of layout, none within a run
+
+
+def test_changed_limits_and_weights_are_never_solved_on_a_stale_template(monkeypatch):
+    """The weights changed in place, then the velocity limits changed in place and replaced,
+    between steps of one layout: each change reaches DAQP's problem (zeta moves, the
+    template solved is the one built for the new W and b), as on the Python path."""
+    fills = _counting_fills(monkeypatch)
+    problem = bench_problems(steps=4)[0]
+    state = problem.states[1]
+    compiled, python = _pair(problem.hierarchy)
+    before = compiled.solve(state).zeta
+    _assert_same_step(compiled, python, state)
+    assert fills[0] == 1  # the second step: the kept template, filled in the evaluation call
+
+    def changes(solver: HQP):
+        solver.weights[: solver.weights.size // 2] *= 4.0  # in place (the redundant direction)
+        yield
+        solver.velocity_limits *= 0.05  # in place: the same array
+        yield
+        solver.velocity_limits = solver.velocity_limits * 2.0  # another array
+        yield
+
+    for _ in zip(changes(compiled), changes(python)):
+        count = fills[0]
+        _assert_same_step(compiled, python, state)
+        assert fills[0] == count + 1  # the kept template refused: the layout's template looked up
+        kept = compiled._compiled_step._template
+        np.testing.assert_array_equal(kept.key, np.r_[compiled.weights, compiled.velocity_limits])
+        zeta = compiled.solve(state).zeta
+        assert np.max(np.abs(zeta - before)) > 1e-6
+        before = zeta
+        assert fills[0] == count + 1  # the same W, b again: the kept template
+
+
+def test_evaluate_and_fill_fills_only_the_template_of_its_key_weights_and_limits():
+    """evaluate_and_fill writes the template only for its layout's key and the (W, b) it was
+    built with, bit for bit (-0.0 is not 0.0); otherwise the template is left as it was."""
+    problem = bench_problems(steps=4)[0]
+    solver = HQP(problem.hierarchy, "daqp-hierarchical", dt=DT)
+    state = problem.states[1]
+    compiled = solver._evaluator.compiled
+    table = compiled.prepare(state)
+    w, b = solver.weights.copy(), solver.velocity_limits.copy()
+    n_active, n_kept, key, status = evaluate_bounds(
+        state.configuration, DT, b, compiled.margin, *table.arguments
+    )
+    assert status == 0
+    template = solver._native.template_for(table.layout(n_kept, table.key(n_kept, key)), w, b)
+    b_zero = b.copy()
+    b_zero[0] = 0.0
+    for weights, limits, expected, fills in (
+        (w, b, key + 1, False),
+        (w * 2.0, b, key, False),
+        (w, b * 0.5, key, False),
+        (w, b, key, True),
+    ):
+        template.A[:] = np.nan
+        got = evaluate_and_fill(
+            state.configuration, DT, limits, compiled.margin, *table.arguments, weights, expected,
+            *template.fill_arguments,
+        )  # fmt: skip
+        assert got == (n_active, n_kept, key, status, fills)
+        assert np.isnan(template.A).all() != fills
+    zero = solver._native.template_for(template.layout, w, b_zero)
+    args = (state.configuration, DT, b_zero, compiled.margin, *table.arguments, w, key)
+    assert evaluate_and_fill(*args, *zero.fill_arguments)[-1]
+    b_negative_zero = b_zero.copy()
+    b_negative_zero[0] = -0.0
+    args = (state.configuration, DT, b_negative_zero, compiled.margin, *table.arguments, w, key)
+    assert not evaluate_and_fill(*args, *zero.fill_arguments)[-1]
