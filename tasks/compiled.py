@@ -720,7 +720,7 @@ def _evaluate_bounds(
     nj, nv = joints.shape[0], A.shape[1]
     R = np.empty((nj, 3, 3))
     p = np.empty((nj, 3))
-    joint_poses(configuration, joints, geometry, R, p)
+    posed = False  # the joint poses are computed for the first point task (joint limits need none)
     J = np.empty((6, nv))
     J_b = np.empty((6, nv))
     point, point_b, gradient = np.empty(3), np.empty(3), np.empty(3)
@@ -738,18 +738,28 @@ def _evaluate_bounds(
         if kind == 11 and not euler:
             _vehicle_euler(configuration, rpy, T)  # not singular: evaluate_activated checked it
             euler = True
-        f = floats[i]
-        value = _set_based_value(kind, ints[i], f, configuration, R, p, rpy, point, point_b, gradient)
+        elif kind > 11 and not posed:
+            joint_poses(configuration, joints, geometry, R, p)
+            posed = True
+        # a joint limit (most of the set-based tasks) inline: its value is a coordinate and its
+        # row e_i^T (what _set_based_value and _set_based_row give, without their views and calls)
+        if kind == 10:
+            value = configuration[ints[i, 6]]
+        else:
+            value = _set_based_value(
+                kind, ints[i], floats[i], configuration, R, p, rpy, point, point_b, gradient
+            )
         checksum += value
-        lo = -np.inf if np.isnan(f[0]) else (f[0] - value) / dt
-        hi = np.inf if np.isnan(f[3]) else (f[3] - value) / dt
+        safe_lower, safe_upper = floats[i, 0], floats[i, 3]
+        lo = -np.inf if np.isnan(safe_lower) else (safe_lower - value) / dt
+        hi = np.inf if np.isnan(safe_upper) else (safe_upper - value) / dt
         if kind == 10:
             reach = limits[ints[i, 7]] + margin
             keep = lo >= -reach or hi <= reach
             if keep:
-                _set_based_row(
-                    kind, ints[i], joints, geometry, R, p, point, point_b, gradient, T, J, J_b, C[n_kept]
-                )
+                for c in range(nv):
+                    C[n_kept, c] = 0.0
+                C[n_kept, ints[i, 7]] = 1.0
         else:
             row = C[n_kept]
             _set_based_row(kind, ints[i], joints, geometry, R, p, point, point_b, gradient, T, J, J_b, row)

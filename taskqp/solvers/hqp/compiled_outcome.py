@@ -5,7 +5,7 @@
 (``HQP._hierarchical`` and ``HQP._set_based_outcome``):
 
 - zeta = clip(x[:nv], -b, b) (the velocity limits b; DAQP meets its bounds to its tolerance)
-  and whether x[:nv] is finite;
+  and whether x[:nv] is finite (alone: :func:`clip_velocities`, a step with no kept row);
 - each kept row's slack v = c zeta - clip(c zeta, lo, hi) [task units/s] and whether it binds
   (|v| > tol, or c zeta within tol of a bound; tol = ``BINDING_TOLERANCE``), and whether every
   |v| <= tol (admissible);
@@ -37,6 +37,22 @@ def _depth(value: float, lower: float, upper: float) -> float:
     if not np.isnan(lower) and lower - value > depth:
         depth = lower - value
     return depth
+
+
+def _clip_velocities(x: np.ndarray, limits: np.ndarray, zeta: np.ndarray) -> bool:
+    """zeta = clip(x[:nv], -b, b) (the velocity limits b (nv,)), into ``zeta`` (nv,); whether
+    x[:nv] is finite. All of :func:`finish` a step with no kept row and no check needs."""
+    finite = True
+    for i in range(zeta.shape[0]):
+        v = x[i]
+        if not np.isfinite(v):
+            finite = False
+        if v < -limits[i]:
+            v = -limits[i]
+        if v > limits[i]:
+            v = limits[i]
+        zeta[i] = v
+    return finite
 
 
 def _finish(
@@ -79,17 +95,8 @@ def _finish(
         (finite, admissible, passes): x[:nv] finite; every slack within tolerance; the
         safety check passed as is (True when not asked).
     """
+    finite = clip_velocities(x, limits, zeta)
     nv = zeta.shape[0]
-    finite = True
-    for i in range(nv):
-        v = x[i]
-        if not np.isfinite(v):
-            finite = False
-        if v < -limits[i]:
-            v = -limits[i]
-        if v > limits[i]:
-            v = limits[i]
-        zeta[i] = v
     admissible = True
     for j in range(n_kept):
         rate = 0.0
@@ -125,6 +132,7 @@ def _finish(
 
 
 _depth = njit(_depth)
+clip_velocities = njit(_clip_velocities)
 finish = njit(_finish)
 
-__all__ = ["finish"]
+__all__ = ["clip_velocities", "finish"]

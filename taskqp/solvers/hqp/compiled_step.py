@@ -31,9 +31,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from taskqp.errors import SolverError
-from taskqp.solvers.hqp.compiled_outcome import finish
+from taskqp.solvers.hqp.compiled_outcome import clip_velocities, finish
 from taskqp.solvers.hqp.compiled_rows import NO_TEMPLATE, BoundsTable, CompiledBindingRows, evaluate_and_fill
-from taskqp.solvers.hqp.daqp_native import DAQPHierarchy, exit_status
+from taskqp.solvers.hqp.daqp_native import STATUS_TEXTS, DAQPHierarchy, exit_status
 from taskqp.solvers.report import HQPReport
 from taskqp.solvers.safety import DEPTH_TOLERANCE, ROUND_OFF
 from tasks.compiled import OK
@@ -150,26 +150,29 @@ class CompiledStep:
         clear = joints and not n_kept
         check_joints = safety is not None and joints and n_kept > 0
         zeta = np.empty(compiled.nv)
-        finite, admissible, passes = finish(
-            x,
-            limits,
-            table.C,
-            table.lower,
-            table.upper,
-            n_kept,
-            tolerance,
-            check_joints,
-            state.configuration,
-            solver.dt,
-            table.ints,
-            table.floats,
-            ROUND_OFF,
-            DEPTH_TOLERANCE,
-            zeta,
-            table.slack,
-            table.binding,
-        )
-        status_text = exit_status(flag)
+        if n_kept:
+            finite, admissible, passes = finish(
+                x,
+                limits,
+                table.C,
+                table.lower,
+                table.upper,
+                n_kept,
+                tolerance,
+                check_joints,
+                state.configuration,
+                solver.dt,
+                table.ints,
+                table.floats,
+                ROUND_OFF,
+                DEPTH_TOLERANCE,
+                zeta,
+                table.slack,
+                table.binding,
+            )
+        else:  # no row to take the slack of, no check (check_joints needs a kept row)
+            finite, admissible, passes = clip_velocities(x, limits, zeta), True, True
+        status_text = STATUS_TEXTS.get(flag) or exit_status(flag)
         if flag <= 0 or not finite:
             evaluation, clear = compiled.evaluation((table, n_active, n_kept, key))
             zeta, solved = solver._after_hierarchy_failed(evaluation.levels, status_text)

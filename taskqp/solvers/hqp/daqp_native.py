@@ -53,14 +53,15 @@ EXIT_FLAGS = {
 }
 
 
-_STATUS: dict[int, str] = {}
+#: The status strings of the exit flags met (:func:`exit_status`; a hot path may read it first).
+STATUS_TEXTS: dict[int, str] = {}
 
 
 def exit_status(flag: int) -> str:
     """DAQP's exit flag as a status string, e.g. "optimal (exitflag 1)"."""
-    status = _STATUS.get(flag)
+    status = STATUS_TEXTS.get(flag)
     if status is None:
-        status = _STATUS[flag] = f"{EXIT_FLAGS.get(flag, 'unknown')} (exitflag {flag})"
+        status = STATUS_TEXTS[flag] = f"{EXIT_FLAGS.get(flag, 'unknown')} (exitflag {flag})"
     return status
 
 
@@ -247,7 +248,9 @@ class DAQPHierarchy:
                 return self.solve_problem(t.problem)
             model.settings = {"primal_tol": DAQP_TOLERANCE, "dual_tol": DAQP_TOLERANCE}
             t.model = model
-        elif t.model.update(A=t.A, bupper=t.bupper, blower=t.blower, sense=t.sense) < 0:
+        # the model's arrays are the template's own (daqp.Model keeps contiguous float64 arrays
+        # as given): ``bupper`` flags both bounds for the update (blower is the same array, filled)
+        elif t.model.update(A=t.A, bupper=t.bupper, sense=t.sense) < 0:
             t.model = None
             return self.solve_problem(t.problem)
         return t.model.solve()
@@ -297,4 +300,4 @@ class DAQPHierarchy:
         )
 
 
-__all__ = ["DAQPHierarchy", "exit_status", "fill_packed"]
+__all__ = ["STATUS_TEXTS", "DAQPHierarchy", "exit_status", "fill_packed"]
