@@ -13,6 +13,12 @@ their violation is measured in units of ||c|| (the cascade's slack when one row 
 violated; a different weighting when several rows of one level are violated at once).
 Levels, from the top: velocity bounds, the definitions of y and u (both always satisfiable),
 the hierarchy's levels, the minimum-norm level.
+
+A step's rows are written into the problem either level by level from
+:class:`~taskqp.solvers.evaluation.LevelRows` (:meth:`DAQPHierarchy.solve`) or, from the compiled
+evaluation's stacked buffers (:class:`taskqp.solvers.hqp.compiled_rows.BoundsTable`), by one
+numba call (:meth:`DAQPHierarchy.fill_kept`, or within the compiled evaluation:
+:mod:`taskqp.solvers.hqp.compiled_step`); both write the same numbers.
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from robots.jit import njit
 from taskqp.solvers.hqp.backends import require
 from taskqp.solvers.hqp.problem import LevelRows
 
@@ -46,8 +53,16 @@ EXIT_FLAGS = {
 }
 
 
+#: The status strings of the exit flags met (:func:`exit_status`; a hot path may read it first).
+STATUS_TEXTS: dict[int, str] = {}
+
+
 def exit_status(flag: int) -> str:
-    return f"{EXIT_FLAGS.get(flag, 'unknown')} (exitflag {flag})"
+    """DAQP's exit flag as a status string, e.g. "optimal (exitflag 1)"."""
+    status = STATUS_TEXTS.get(flag)
+    if status is None:
+        status = STATUS_TEXTS[flag] = f"{EXIT_FLAGS.get(flag, 'unknown')} (exitflag {flag})"
+    return status
 
 
 class _Template:
@@ -86,7 +101,18 @@ class _Template:
             offset += m
             ends.append(row)
         self.break_points = np.array(ends, dtype=np.intc)
+        #: the bound rows of the stacked equality rows and of the stacked set-based rows, in order
+        self.equality_rows = np.array(
+            [i for s in self.equality_slices[:-1] for i in range(s.start, s.stop)], dtype=np.int64
+        )
+        self.set_rows = np.array([i for s in self.set_slices for i in range(s.start, s.stop)], dtype=np.int64)
         self.model: Any = None  # the daqp.Model solving this layout's problem, set up on first use
+        #: (W, b) (2 nv,), copies of what the template was built for: a step reuses the template
+        #: only with these (taskqp.solvers.hqp.compiled_rows.evaluate_and_fill)
+        self.key = np.concatenate((weights, limits)).astype(np.float64)
+        #: (A, bupper, blower, equality_rows, set_rows, key): the arrays a stacked step is
+        #: written into, and the template's key (evaluate_and_fill's last arguments)
+        self.fill_arguments = (self.A, self.bupper, self.blower, self.equality_rows, self.set_rows, self.key)
 
     @property
     def problem(self) -> tuple:
@@ -111,6 +137,39 @@ class _Template:
                 np.minimum(rows.upper, DAQP_INF, out=upper[rs])
                 np.maximum(rows.lower, -DAQP_INF, out=lower[rs])
 
+
+def _fill_packed(
+    A: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+    equality_rows: np.ndarray,
+    set_rows: np.ndarray,
+    A_eq: np.ndarray,
+    r_eq: np.ndarray,
+    C: np.ndarray,
+    c_lower: np.ndarray,
+    c_upper: np.ndarray,
+) -> None:
+    """:meth:`_Template.fill` from stacked rows: the y definitions' rows -A_eq (the first rows of
+    A), the references r_eq as both bounds of their rows ``equality_rows``, the first
+    len(set_rows) set-based rows of C with their bounds (within DAQP's infinity) at
+    ``set_rows`` (A's row = bound row - nv)."""
+    nv = A_eq.shape[1]
+    n_bounds = upper.shape[0] - A.shape[0]
+    for i in range(A_eq.shape[0]):
+        for c in range(nv):
+            A[i, c] = -A_eq[i, c]
+        upper[equality_rows[i]] = r_eq[i]
+        lower[equality_rows[i]] = r_eq[i]
+    for j in range(set_rows.shape[0]):
+        row = set_rows[j]
+        for c in range(nv):
+            A[row - n_bounds, c] = C[j, c]
+        upper[row] = min(c_upper[j], DAQP_INF)
+        lower[row] = max(c_lower[j], -DAQP_INF)
+
+
+fill_packed = njit(_fill_packed)
 
 #: Templates kept per hierarchy (one per layout met: the set-based rows kept vary with the
 #: state, taskqp.solvers.hqp.rows); beyond this many the cache starts afresh.
@@ -189,10 +248,44 @@ class DAQPHierarchy:
                 return self.solve_problem(t.problem)
             model.settings = {"primal_tol": DAQP_TOLERANCE, "dual_tol": DAQP_TOLERANCE}
             t.model = model
-        elif t.model.update(A=t.A, bupper=t.bupper, blower=t.blower, sense=t.sense) < 0:
+        # the model's arrays are the template's own (daqp.Model keeps contiguous float64 arrays
+        # as given): ``bupper`` flags both bounds for the update (blower is the same array, filled)
+        elif t.model.update(A=t.A, bupper=t.bupper, sense=t.sense) < 0:
             t.model = None
             return self.solve_problem(t.problem)
         return t.model.solve()
+
+    def template_for(self, layout: tuple, weights: np.ndarray, limits: np.ndarray) -> _Template:
+        """The problem template of a layout ((equality rows, set-based rows) per level that has
+        any), built on first use and kept while the weights and velocity limits stay the same."""
+        return self._template(layout, weights, limits)
+
+    def fill_kept(self, template: _Template, table) -> None:
+        """Write the compiled evaluation's step (a :class:`taskqp.solvers.hqp.compiled_rows.BoundsTable`
+        holding rows of the template's layout) into the template, in one call: the numbers
+        :meth:`solve` writes from the same rows."""
+        t = template
+        fill_packed(
+            t.A,
+            t.bupper,
+            t.blower,
+            t.equality_rows,
+            t.set_rows,
+            table.A,
+            table.r,
+            table.C,
+            table.lower,
+            table.upper,
+        )
+
+    def solve_template(self, template: _Template) -> tuple:
+        """DAQP's solve of a filled template in its reusable ``daqp.Model`` (:meth:`solve`'s
+        solve: the same answer as :meth:`solve_problem`, without allocating a workspace).
+
+        Returns:
+            DAQP's (x, fval, exitflag, info) (x: the lifted variable, zeta its first nv entries).
+        """
+        return self._solve_in_model(template)
 
     def solve(
         self, levels: tuple[LevelRows, ...], weights: np.ndarray, limits: np.ndarray
@@ -207,4 +300,4 @@ class DAQPHierarchy:
         )
 
 
-__all__ = ["DAQPHierarchy", "exit_status"]
+__all__ = ["STATUS_TEXTS", "DAQPHierarchy", "exit_status", "fill_packed"]
