@@ -10,8 +10,8 @@ Statistics (experiments.kinematic.solver_statistics): success rates with 95 % Wi
 over reachable targets next to the violation rates; the paired per-scene comparison (exact
 McNemar) of the ``--pair`` solvers; success over reachable at CHECKPOINTS of the run, the
 earliest from which it no longer changes ("converged horizon") and the time the runs take to
-converge. Seeds: the solvers' options were developed on ``--seed 0``; report on held-out seeds
-(HELD_OUT_SEED).
+converge. Seeds: the solvers' options were developed on ``--seed 0``, the "barrier-residual"
+preference on a scene of seed 1; report on held-out seeds (HELD_OUT_SEEDS).
 
 Per solver: success rate (end-effector within SUCCESS_POSITION_TOL and SUCCESS_ANGLE_TOL at
 the end; over all scenes and over the reachable ones), final errors, the largest depth past a
@@ -59,7 +59,7 @@ SOLVERS = (
     "stpik-exhaustive",
     "stpik-thesis",
     "stpik-sns",
-    "stpik-residual",
+    "stpik-barrier",
     *(f"hqp-{b}" for b in BACKENDS),
     "mink",
     "pink",
@@ -69,8 +69,9 @@ PROTOCOLS = ("reach", "tracking")
 CHECKPOINTS = (0.25, 0.5, 0.75, 1.0)
 #: The tracking protocol moves the reference over this fraction of the run, then holds it.
 TRACKING_MOVE_FRACTION = 0.6
-#: The seed the solver options were developed on is 0; this one is held out for reporting.
-HELD_OUT_SEED = 1
+#: The solver options were developed on seed 0 and "barrier-residual" on a scene of seed 1
+#: (docs/stpik.md); these seeds are held out for reporting.
+HELD_OUT_SEEDS = (2, 3)
 #: The default paired comparison: STPIK's new default against HQP on proxsuite.
 DEFAULT_PAIR = ("stpik-fast", "hqp-proxqp")
 SUCCESS_POSITION_TOL = 0.01  # [m]
@@ -115,8 +116,10 @@ def _pose_errors(hierarchy, values: np.ndarray, t: float = 0.0) -> tuple[np.ndar
 
 def _depths(log) -> dict[str, float]:
     """Largest depth past a safety / physical threshold over set-based tasks and steps >= 1,
-    and the largest growth of the safety depth beyond each task's depth at the start."""
-    out = {"safety": 0.0, "physical": 0.0, "safety_growth": 0.0}
+    the largest growth of the safety depth beyond each task's depth at the start, and of the
+    physical depth beyond max(its depth at the start, 0) (a random scene may start with a link
+    inside an obstacle: no solver is to blame for that depth, only for going deeper)."""
+    out = {"safety": 0.0, "physical": 0.0, "safety_growth": 0.0, "physical_growth": 0.0}
     for name, th in log.thresholds.items():
         v = log.values[name][:, 0]
         for kind in ("safety", "physical"):
@@ -129,6 +132,10 @@ def _depths(log) -> dict[str, float]:
             if kind == "safety":
                 out["safety_growth"] = max(
                     out["safety_growth"], float((depth[1:] - depth[0]).max(initial=0.0))
+                )
+            else:
+                out["physical_growth"] = max(
+                    out["physical_growth"], float((depth[1:] - depth[0]).max(initial=0.0))
                 )
     return out
 
@@ -178,6 +185,7 @@ def run_scene(job: SceneJob) -> dict:
             "depth_past_safety": depths["safety"],
             "depth_past_physical": depths["physical"],
             "safety_depth_growth": depths["safety_growth"],
+            "physical_depth_growth": depths["physical_growth"],
             "steps_to_converge": converged_at,
             "step_times_s": log.solve_time,
         }
@@ -247,6 +255,11 @@ def _aggregate(results: list[dict], solvers: tuple[str, ...], dt: float = 0.01) 
             "depth_past_physical": {
                 "max": _max([m["depth_past_physical"] for _, m in done]),
                 "scenes_past": sum(m["depth_past_physical"] > VIOLATION_BINS[1] for _, m in done),
+                # deeper past it than at the start (runs of older summaries: their depth)
+                "scenes_deepened": sum(
+                    m.get("physical_depth_growth", m["depth_past_physical"]) > VIOLATION_BINS[1]
+                    for _, m in done
+                ),
             },
             "safety_depth_growth": {
                 "max": _max([m["safety_depth_growth"] for _, m in done]),
@@ -326,6 +339,7 @@ def _table(summary: dict) -> list[dict]:
                 "scenes deepened": s["safety_depth_growth"]["scenes"],
                 "past physical max": s["depth_past_physical"]["max"],
                 "scenes past physical": s["depth_past_physical"]["scenes_past"],
+                "of which deeper than at start": s["depth_past_physical"]["scenes_deepened"],
                 "steps to conv (med)": s["steps_to_converge"]["median"],
                 "t med/p95/p99 [us]": f"{t['median']:.0f}/{t['p95']:.0f}/{t['p99']:.0f}",
                 "failed": s["failed_runs"],

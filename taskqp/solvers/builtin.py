@@ -23,10 +23,11 @@ def stpik_exhaustive(hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, **options)
     return STPIK(hierarchy, search="exhaustive", dt=dt, **options)
 
 
-def stpik_residual(hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, **options) -> STPIK:
-    """STPIK, fast search, the "barrier-residual" admissibility preference (fewest kept on, then
-    the equality levels' residuals). Args: see :func:`taskqp.make_solver`. Returns: the solver."""
-    return STPIK(hierarchy, search="fast", admissibility="barrier-residual", dt=dt, **options)
+def stpik_barrier(hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, **options) -> STPIK:
+    """STPIK, fast search, the "barrier" admissibility (the default's, preferring the highest
+    norm among the fewest kept on, not the residuals). Args: see :func:`taskqp.make_solver`.
+    Returns: the solver."""
+    return STPIK(hierarchy, search="fast", admissibility="barrier", dt=dt, **options)
 
 
 def stpik_sns(hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, **options) -> STPIK:

@@ -18,7 +18,11 @@ def test_points_kinematics_equal_the_per_point_positions_and_jacobians(robot):
         positions, jacobians = robot.points_kinematics(state, FRAMES, OFFSETS)
         assert positions.shape == (4, 3) and jacobians.shape == (4, 3, robot.nv)
         for i, (frame, offset) in enumerate(zip(FRAMES, OFFSETS)):
-            np.testing.assert_array_equal(positions[i], robot.point_position(state, frame, offset))
+            # to round-off: the batch and the per-point call may order the sums differently (numpy's
+            # SIMD dispatch differs between CPUs: 1 ulp apart on one machine, equal on another)
+            np.testing.assert_allclose(
+                positions[i], robot.point_position(state, frame, offset), rtol=0, atol=1e-15
+            )
             np.testing.assert_allclose(jacobians[i], robot.point_jacobian(state, frame, offset), atol=1e-15)
 
 

@@ -15,7 +15,7 @@ Each step:
    (:mod:`taskqp.solvers.safety`): the exactly integrated step may deepen no set-based task
    past its safety threshold, else it is shrunk.
 
-The defaults improve on the thesis (docs/stpik.md): ``admissibility="barrier"``,
+The defaults improve on the thesis (docs/stpik.md): ``admissibility="barrier-residual"``,
 ``saturation="null-space"``, default vehicle velocity limits, the safety check. The thesis'
 STPIK is ``STPIK(hierarchy, **THESIS_OPTIONS)``, which the thesis reproductions use.
 
@@ -80,8 +80,8 @@ class STPIK:
     :func:`taskqp.solvers.base.velocity_bounds`; "arm": vehicle unbounded, as the thesis; np.inf
     disables); ``max_norm`` the bound ||zeta||_max that norm-based damping strategies read;
     ``saturation`` "null-space" (default) or "scale" (the thesis)
-    (:mod:`taskqp.solvers.stpik.saturation`); ``admissibility`` "barrier" (default), "thesis" or
-    "barrier-residual" (:mod:`taskqp.solvers.stpik.tree`); ``dt`` the control period [s] of the one-step safety
+    (:mod:`taskqp.solvers.stpik.saturation`); ``admissibility`` "barrier-residual" (default), "barrier"
+    or "thesis" (:mod:`taskqp.solvers.stpik.tree`); ``dt`` the control period [s] of the one-step safety
     check (:mod:`taskqp.solvers.safety`; ``solve(..., dt=)`` overrides it; with neither, no
     check), ``safety_check`` False to skip it.
     """
@@ -98,7 +98,7 @@ class STPIK:
         velocity_limits=None,
         max_norm: float = np.inf,
         saturation: str = "null-space",
-        admissibility: str = "barrier",
+        admissibility: str = "barrier-residual",
         dt: float | None = None,
         safety_check: bool = True,
     ) -> None:

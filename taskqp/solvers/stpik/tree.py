@@ -9,7 +9,7 @@ the others are let go. Which branches are admissible, and which admissible one w
   active task, kept on or let go, away from the bound it crossed (J_k y <= 0 on an upper side;
   a rate of exactly zero counts as admissible); the highest-norm admissible branch wins, a tie
   going to fewer tasks kept on.
-- ``"barrier"`` (default; a deviation from Eq. 4.2/4.3, velocity-damper / control-barrier form):
+- ``"barrier"`` (a deviation from Eq. 4.2/4.3, velocity-damper / control-barrier form):
   task k's outward rate s_k J_k y (s_k = +1 upper side, -1 lower) may be at most
   max(s_k K_k (sigma_s,k - sigma_k), 0): inside the activation band the task may approach its
   safety threshold no faster than its own activated reference would drive it (exponentially,
@@ -23,7 +23,7 @@ the others are let go. Which branches are admissible, and which admissible one w
   lowers the minimum norm, so "highest norm" alone always prefers keeping tasks on), then the
   highest norm. The fast search then visits the branches by number of tasks kept on and stops
   at the first count with an admissible branch.
-- ``"barrier-residual"`` (the barrier rule's admissibility, another preference): among the
+- ``"barrier-residual"`` (default; the barrier rule's admissibility, another preference): among the
   admissible branches with the fewest tasks kept on, the one that best fulfils the equality
   tasks, level by level (lexicographically smaller residuals ||A_i y - r_i||, a difference
   within :data:`RESIDUAL_TIE_TOLERANCE` of ||r_i|| a tie), then the highest norm. The norm

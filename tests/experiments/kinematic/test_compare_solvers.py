@@ -128,3 +128,23 @@ def test_tracking_reference_runs_from_the_start_pose_to_the_target():
 
     omega = pin.log3(Rb @ Ra.T) / (2 * h)
     np.testing.assert_allclose(reference(1.0)[1][3:], omega, atol=1e-6)
+
+
+def test_physical_depth_counts_from_the_start():
+    """A task starting 4 mm inside an obstacle that its solver pulls out is past physical but
+    not deeper than at the start; one going from 4 to 5 mm is 1 mm deeper."""
+    from types import SimpleNamespace
+
+    from experiments.kinematic.compare_solvers import _depths
+
+    thresholds = {"distance": {"lower_physical": 0.0, "lower_safety": 0.05}}
+
+    def depths(values):
+        return _depths(SimpleNamespace(thresholds=thresholds, values={"distance": np.array(values)[:, None]}))
+
+    pulled_out = depths([-0.004, -0.003, 0.02])
+    assert pulled_out["physical"] == 0.003 and pulled_out["physical_growth"] == 0.0
+    assert pulled_out["safety_growth"] == 0.0
+    pushed_in = depths([-0.004, -0.005, -0.002])
+    assert pushed_in["physical_growth"] == np.float64(0.005) - 0.004
+    assert depths([0.01, -0.002])["physical_growth"] == 0.002

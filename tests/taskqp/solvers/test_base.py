@@ -14,11 +14,14 @@ from taskqp.solvers.mink.adapter import MinkIK
 BUILT_IN = {
     # the defaults became null-space saturation and the barrier rule (issue 16); the thesis' STPIK
     # is "stpik-thesis" (it was "stpik-fast" with saturation "scale")
-    "stpik-fast": (taskqp.STPIK, {"search": "fast", "saturation": "null-space", "admissibility": "barrier"}),
+    "stpik-fast": (
+        taskqp.STPIK,
+        {"search": "fast", "saturation": "null-space", "admissibility": "barrier-residual"},
+    ),
     "stpik-exhaustive": (taskqp.STPIK, {"search": "exhaustive", "saturation": "null-space"}),
     "stpik-thesis": (taskqp.STPIK, {"search": "fast", "saturation": "scale", "admissibility": "thesis"}),
     "stpik-sns": (taskqp.STPIK, {"search": "fast", "saturation": "null-space"}),
-    "stpik-residual": (taskqp.STPIK, {"search": "fast", "admissibility": "barrier-residual"}),
+    "stpik-barrier": (taskqp.STPIK, {"search": "fast", "admissibility": "barrier"}),
     "hqp-proxqp": (taskqp.HQP, {"backend": "proxqp"}),
     "hqp-osqp": (taskqp.HQP, {"backend": "osqp"}),
     "hqp-clarabel": (taskqp.HQP, {"backend": "clarabel"}),
