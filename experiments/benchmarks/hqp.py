@@ -16,14 +16,20 @@ from its previous solves, as in the cascade). ``ratio_to_raw`` = the HQP step's 
 it, i.e. what evaluating the tasks, building the problems, the checks and the report add
 around the solver (the target for daqp-hierarchical: <= 1.6); ``ratio_to_raw_all_rows``:
 over DAQP's solve of the problem with every set-based row (main's problem before the rows
-were dropped), timed alongside.
+were dropped), timed alongside; ``raw_model_us`` / ``ratio_to_raw_model``: over DAQP alone with
+its workspace reused (one ``daqp.Model`` per problem layout, each call its update with the
+state's problem and the cold working set, then its solve: what the step's own solve costs,
+the floor of any wrapper that reuses the workspace; ``daqp.solve`` sets a workspace up every call).
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 from experiments.benchmarks.problems import bench_problems
 from taskqp import HQP, STPIK, TaskqpError
 from taskqp.solvers.hqp.backends import BACKENDS, make_backend
+from taskqp.solvers.hqp.daqp_native import DAQP_TOLERANCE
 from taskqp.tools.registry import Benchmark
 from taskqp.tools.timing import summarize, time_calls
 
@@ -59,6 +65,40 @@ def raw_daqp(problem, solver: HQP):
     return _cycling(prebuilt, native.solve_problem)
 
 
+def raw_daqp_model(problem, solver: HQP):
+    """A callable solving, in turn, DAQP's prebuilt problem of each state in a reused
+    ``daqp.Model`` (one per problem layout, i.e. per shape of the constraint matrix, as the
+    step keeps one per layout): each call updates it with the state's arrays and the cold
+    working set, then solves (the answer is ``daqp.solve``'s)."""
+    import daqp
+
+    native = solver._native
+    if native is None:
+        raise TaskqpError("raw_daqp_model needs an HQP on the daqp-hierarchical backend")
+    models: dict[tuple, object] = {}
+    items = []
+    for state in problem.states:
+        levels = solver.evaluate(state, 0.0).levels
+        H, f, A, bupper, blower, sense, break_points = (
+            np.array(a, copy=True) for a in native.problem(levels, solver.weights, solver.velocity_limits)
+        )
+        key = (A.shape, tuple(break_points))
+        if key not in models:
+            model = daqp.Model()
+            if model.setup(H, f, A, bupper, blower, sense.copy(), break_points=break_points)[0] < 0:
+                raise TaskqpError(f"DAQP could not set up the {problem.name} problem")
+            model.settings = {"primal_tol": DAQP_TOLERANCE, "dual_tol": DAQP_TOLERANCE}
+            models[key] = model
+        items.append((models[key], H, f, A, bupper, blower, sense))
+
+    def solve(item):
+        model, H, f, A, bupper, blower, sense = item
+        model.update(H=H, f=f, A=A, bupper=bupper, blower=blower, sense=sense.copy())
+        return model.solve()
+
+    return _cycling(items, solve)
+
+
 def raw_cascade(problem, backend: str):
     """A callable solving, in turn, the level QPs the cascade on ``backend`` solves at each of
     the problem's states (recorded from a run through them), on a backend object of its own
@@ -88,6 +128,7 @@ def _time(problem, solvers: dict, repeat: int) -> dict[str, dict[str, float]]:
     for name, solver in solvers.items():
         if name == "hqp-daqp-hierarchical":
             calls["raw-daqp-hierarchical"] = raw_daqp(problem, solver)
+            calls["raw-daqp-hierarchical-model"] = raw_daqp_model(problem, solver)
             calls["raw-daqp-hierarchical-all-rows"] = raw_daqp(
                 problem, HQP(problem.hierarchy, "daqp-hierarchical", prune_rows=False)
             )
@@ -128,6 +169,9 @@ def run(repeat: int) -> list[dict]:
                     all_rows = timings["raw-daqp-hierarchical-all-rows"]["median_us"]
                     rows[-1]["raw_all_rows_us"] = all_rows
                     rows[-1]["ratio_to_raw_all_rows"] = stats["median_us"] / all_rows
+                    model = timings["raw-daqp-hierarchical-model"]["median_us"]
+                    rows[-1]["raw_model_us"] = model
+                    rows[-1]["ratio_to_raw_model"] = stats["median_us"] / model
                     rows[-1]["target"] = f"ratio_to_raw <= {TARGET_RAW_RATIO:g}"
     return rows
 

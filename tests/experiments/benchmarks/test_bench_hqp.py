@@ -34,3 +34,22 @@ def test_bench_hqp_gives_every_backend_its_raw_solve(capsys):
     assert all(row["raw_us"] > 0 and row["ratio_to_raw"] > 0 for row in hqp)
     native = [row for row in hqp if row["solver"] == "hqp-daqp-hierarchical"]
     assert all(row["raw_all_rows_us"] > 0 for row in native)
+    assert all(row["raw_model_us"] > 0 and row["ratio_to_raw_model"] > 0 for row in native)
+
+
+def test_raw_model_baseline_solves_the_same_problems_as_daqp_solve():
+    """The reused-workspace baseline answers each state's prebuilt problem as daqp.solve does,
+    call after call (its cold working set is restored: no warm start from the previous solve)."""
+    import numpy as np
+
+    from experiments.benchmarks.hqp import raw_daqp, raw_daqp_model
+    from taskqp import HQP
+
+    for problem in (jaco2_problem(steps=6), uvms_problem(steps=6)):
+        solver = HQP(problem.hierarchy, "daqp-hierarchical")
+        plain, reused = raw_daqp(problem, solver), raw_daqp_model(problem, solver)
+        for _ in range(2 * len(problem.states)):
+            x, _, flag, _ = plain()
+            x_model, _, flag_model, _ = reused()
+            assert flag == flag_model and flag > 0
+            np.testing.assert_array_equal(x_model, x)
