@@ -11,7 +11,8 @@ over reachable targets next to the violation rates; the paired per-scene compari
 McNemar) of the ``--pair`` solvers; success over reachable at CHECKPOINTS of the run, the
 earliest from which it no longer changes ("converged horizon") and the time the runs take to
 converge. Seeds: the solvers' options were developed on ``--seed 0``, the "barrier-residual"
-preference on a scene of seed 1; report on held-out seeds (HELD_OUT_SEEDS).
+preference on a scene of seed 1 and chosen as the default on seeds 2 and 3; report on held-out
+seeds (HELD_OUT_SEEDS).
 
 Per solver: success rate (end-effector within SUCCESS_POSITION_TOL and SUCCESS_ANGLE_TOL at
 the end; over all scenes and over the reachable ones), final errors, the largest depth past a
@@ -69,9 +70,9 @@ PROTOCOLS = ("reach", "tracking")
 CHECKPOINTS = (0.25, 0.5, 0.75, 1.0)
 #: The tracking protocol moves the reference over this fraction of the run, then holds it.
 TRACKING_MOVE_FRACTION = 0.6
-#: The solver options were developed on seed 0 and "barrier-residual" on a scene of seed 1
-#: (docs/stpik.md); these seeds are held out for reporting.
-HELD_OUT_SEEDS = (2, 3)
+#: The solver options were developed on seed 0, "barrier-residual" on a scene of seed 1, and
+#: seeds 2 and 3 chose it as the default (docs/stpik.md); these seeds are held out for reporting.
+HELD_OUT_SEEDS = (4, 5)
 #: The default paired comparison: STPIK's new default against HQP on proxsuite.
 DEFAULT_PAIR = ("stpik-fast", "hqp-proxqp")
 SUCCESS_POSITION_TOL = 0.01  # [m]
