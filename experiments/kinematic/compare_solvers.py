@@ -116,10 +116,11 @@ def _pose_errors(hierarchy, values: np.ndarray, t: float = 0.0) -> tuple[np.ndar
 
 
 def _depths(log) -> dict[str, float]:
-    """Largest depth past a safety / physical threshold over set-based tasks and steps >= 1,
-    the largest growth of the safety depth beyond each task's depth at the start, and of the
-    physical depth beyond max(its depth at the start, 0) (a random scene may start with a link
-    inside an obstacle: no solver is to blame for that depth, only for going deeper)."""
+    """Largest depth past a safety / physical threshold over set-based tasks and steps >= 1, and
+    the largest growth of each depth beyond the shallowest it had been before (depths are >= 0:
+    a task starting past a threshold may stay as deep, a task that came out, or started out, may
+    not go in again). A random scene may start past a safety threshold or with a link inside an
+    obstacle: no solver is to blame for that depth, only for going deeper."""
     out = {"safety": 0.0, "physical": 0.0, "safety_growth": 0.0, "physical_growth": 0.0}
     for name, th in log.thresholds.items():
         v = log.values[name][:, 0]
@@ -130,14 +131,9 @@ def _depths(log) -> dict[str, float]:
             if f"lower_{kind}" in th:
                 depth = np.maximum(depth, th[f"lower_{kind}"] - v)
             out[kind] = max(out[kind], float(depth[1:].max(initial=0.0)))
-            if kind == "safety":
-                out["safety_growth"] = max(
-                    out["safety_growth"], float((depth[1:] - depth[0]).max(initial=0.0))
-                )
-            else:
-                out["physical_growth"] = max(
-                    out["physical_growth"], float((depth[1:] - depth[0]).max(initial=0.0))
-                )
+            shallowest_before = np.minimum.accumulate(depth)[:-1]
+            growth = float((depth[1:] - shallowest_before).max(initial=0.0))
+            out[f"{kind}_growth"] = max(out[f"{kind}_growth"], growth)
     return out
 
 

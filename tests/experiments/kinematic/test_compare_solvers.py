@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 
 from experiments.kinematic.compare_solvers import SOLVERS
 from experiments.kinematic.solver_scenes import build_hierarchy, make_robot, make_scene, start_state
@@ -132,7 +133,8 @@ def test_tracking_reference_runs_from_the_start_pose_to_the_target():
 
 def test_physical_depth_counts_from_the_start():
     """A task starting 4 mm inside an obstacle that its solver pulls out is past physical but
-    not deeper than at the start; one going from 4 to 5 mm is 1 mm deeper."""
+    not deeper than at the start; one going from 4 to 5 mm is 1 mm deeper; one pulled out that
+    goes in again counts from the shallowest depth it had (0)."""
     from types import SimpleNamespace
 
     from experiments.kinematic.compare_solvers import _depths
@@ -148,3 +150,7 @@ def test_physical_depth_counts_from_the_start():
     pushed_in = depths([-0.004, -0.005, -0.002])
     assert pushed_in["physical_growth"] == np.float64(0.005) - 0.004
     assert depths([0.01, -0.002])["physical_growth"] == 0.002
+    # out of the obstacle, then in again less deep than at the start: a re-entry of 3 mm
+    reentered = depths([-0.004, 0.02, 0.03, -0.003])
+    assert reentered["physical_growth"] == 0.003
+    assert reentered["safety_growth"] == pytest.approx(0.053 - 0.02)  # 2 cm past safety at its shallowest
