@@ -39,3 +39,30 @@ def test_model_reuse_gives_daqp_solve_bitwise_and_templates_are_kept_per_layout(
             assert native._templates[layout] is template and template.model is not None
             layouts.add((problem.name, layout))
     assert len({name for name, _ in layouts}) < len(layouts)  # some problem met two layouts
+
+
+def test_template_model_sees_lower_bounds_written_in_place():
+    """The reused daqp.Model is updated with the rows, upper bounds and working set only: it
+    reads the template's own lower-bound array, which fill_packed rewrites in place. 100 random
+    fills, many with a set-based lower bound binding: bitwise daqp.solve's answer on copies."""
+    from taskqp.solvers.hqp.daqp_native import DAQPHierarchy, fill_packed
+
+    rng = np.random.default_rng(5)
+    nv = 6
+    hierarchy = DAQPHierarchy()
+    template = hierarchy.template_for(((3, 2), (0, 2), (2, 0)), np.ones(nv), np.full(nv, 0.5))
+    lower_binding = 0
+    for _ in range(100):
+        A_eq, r_eq = rng.normal(size=(5, nv)), rng.normal(size=5)
+        C = rng.normal(size=(4, nv))
+        cz = C @ rng.uniform(-0.3, 0.3, size=nv)
+        lo = cz - rng.uniform(0, 0.2, size=4) * (rng.random(4) < 0.7) - 100 * (rng.random(4) < 0.3)
+        hi = cz + rng.uniform(0, 0.2, size=4) + 100 * (rng.random(4) < 0.5)
+        t = template
+        fill_packed(t.A, t.bupper, t.blower, t.equality_rows, t.set_rows, A_eq, r_eq, C, lo, hi)
+        reference = hierarchy.solve_problem(tuple(a.copy() for a in t.problem))
+        got = hierarchy.solve_template(t)
+        assert got[2] == reference[2]
+        np.testing.assert_array_equal(got[0], reference[0])
+        lower_binding += bool(np.any(np.abs(C @ reference[0][:nv] - lo) < 1e-7))
+    assert lower_binding >= 10  # the lower bounds mattered
