@@ -45,6 +45,7 @@ from experiments.kinematic.solver_scenes import (
     tracking_reference,
 )
 from experiments.kinematic.solver_statistics import paired_comparison, wilson_interval
+from experiments.kinematic.violations import depth_past, growth
 from experiments.plotting import new_figure, save
 from robots.rotations import quaternion_to_rotation
 from taskqp import make_solver, simulate, solver_names
@@ -117,23 +118,15 @@ def _pose_errors(hierarchy, values: np.ndarray, t: float = 0.0) -> tuple[np.ndar
 
 def _depths(log) -> dict[str, float]:
     """Largest depth past a safety / physical threshold over set-based tasks and steps >= 1, and
-    the largest growth of each depth beyond the shallowest it had been before (depths are >= 0:
-    a task starting past a threshold may stay as deep, a task that came out, or started out, may
-    not go in again). A random scene may start past a safety threshold or with a link inside an
-    obstacle: no solver is to blame for that depth, only for going deeper."""
+    the largest growth of each depth beyond the shallowest it had been before
+    (:func:`experiments.kinematic.violations.growth`)."""
     out = {"safety": 0.0, "physical": 0.0, "safety_growth": 0.0, "physical_growth": 0.0}
     for name, th in log.thresholds.items():
         v = log.values[name][:, 0]
         for kind in ("safety", "physical"):
-            depth = np.zeros_like(v)
-            if f"upper_{kind}" in th:
-                depth = np.maximum(depth, v - th[f"upper_{kind}"])
-            if f"lower_{kind}" in th:
-                depth = np.maximum(depth, th[f"lower_{kind}"] - v)
+            depth = depth_past(v, th, kind)
             out[kind] = max(out[kind], float(depth[1:].max(initial=0.0)))
-            shallowest_before = np.minimum.accumulate(depth)[:-1]
-            growth = float((depth[1:] - shallowest_before).max(initial=0.0))
-            out[f"{kind}_growth"] = max(out[f"{kind}_growth"], growth)
+            out[f"{kind}_growth"] = max(out[f"{kind}_growth"], growth(depth))
     return out
 
 

@@ -19,8 +19,9 @@ Solvers: STPIK with both searches and both saturations, HQP on every installed b
 (constructed directly; HQP's step is the loop's dt), all with the same velocity limits
 (VEHICLE_VELOCITY_LIMITS and the arm's joint-rate limits). Per run: a crossing of a physical
 threshold (any set-based task past its physical threshold by more than DEPTH_TOL at a step >= 1,
-beyond its depth at the start), a safety-threshold deepening (the depth past a safety threshold
-growing by more than DEPTH_TOL beyond its start), NaN/inf in the command or state, an exception,
+beyond the shallowest depth it had before: :func:`experiments.kinematic.violations.growth`), a
+safety-threshold deepening (the depth past a safety threshold growing by more than DEPTH_TOL
+beyond the shallowest it had before), NaN/inf in the command or state, an exception,
 and commands above a velocity limit (by more than VELOCITY_TOL, relative). Scenes run on the
 local process pool by default, on a Dask cluster with ``--scheduler``; every finished scene is
 journalled, so an interrupted campaign resumes on the same command, and a larger campaign
@@ -42,6 +43,7 @@ from experiments.kinematic.solver_scenes import (
     obstacle_tasks,
     start_state,
 )
+from experiments.kinematic.violations import depth_past, growth
 from experiments.plotting import new_figure, save
 from taskqp import HQP, STPIK, Hierarchy, simulate
 from taskqp.solvers.hqp.backends import BACKENDS
@@ -148,15 +150,6 @@ def build_safety_hierarchy(index: int, seed: int):
     return robot, start, Hierarchy(levels), describe
 
 
-def _depth(values: np.ndarray, thresholds: dict, kind: str) -> np.ndarray:
-    depth = np.zeros(values.shape[0])
-    if f"upper_{kind}" in thresholds:
-        depth = np.maximum(depth, values - thresholds[f"upper_{kind}"])
-    if f"lower_{kind}" in thresholds:
-        depth = np.maximum(depth, thresholds[f"lower_{kind}"] - values)
-    return depth
-
-
 def judge(log, limits: np.ndarray) -> dict:
     """The run's safety verdict (module docstring): physical crossing, safety deepening, NaN,
     velocity violations, and the worst depths [m or rad]."""
@@ -164,10 +157,9 @@ def judge(log, limits: np.ndarray) -> dict:
     worst_physical = worst_growth = 0.0
     for name, thresholds in log.thresholds.items():
         values = log.values[name][:, 0]
-        physical = _depth(values, thresholds, "physical")
-        safety = _depth(values, thresholds, "safety")
-        physical_growth = float((physical[1:] - physical[0]).max(initial=0.0))
-        safety_growth = float((safety[1:] - safety[0]).max(initial=0.0))
+        physical = depth_past(values, thresholds, "physical")
+        safety = depth_past(values, thresholds, "safety")
+        physical_growth, safety_growth = growth(physical), growth(safety)
         crossed |= physical_growth > DEPTH_TOL
         deepened |= safety_growth > DEPTH_TOL
         worst_physical = max(worst_physical, float(physical[1:].max(initial=0.0)))
