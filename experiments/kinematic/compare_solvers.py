@@ -12,7 +12,8 @@ McNemar) of the ``--pair`` solvers; success over reachable at CHECKPOINTS of the
 earliest from which it no longer changes ("converged horizon") and the time the runs take to
 converge. Seeds: the solvers' options were developed on ``--seed 0``, the "barrier-residual"
 preference on a scene of seed 1 and chosen as the default on seeds 2 and 3; report on held-out
-seeds (HELD_OUT_SEEDS).
+seeds (HELD_OUT_SEEDS; ``--seeds 4,5`` pools them in one table, the paired comparison over all their
+scenes).
 
 Per solver: success rate (end-effector within SUCCESS_POSITION_TOL and SUCCESS_ANGLE_TOL at
 the end; over all scenes and over the reachable ones), final errors, the largest depth past a
@@ -72,7 +73,9 @@ CHECKPOINTS = (0.25, 0.5, 0.75, 1.0)
 #: The tracking protocol moves the reference over this fraction of the run, then holds it.
 TRACKING_MOVE_FRACTION = 0.6
 #: The solver options were developed on seed 0, "barrier-residual" on a scene of seed 1, and
-#: seeds 2 and 3 chose it as the default (docs/stpik.md); these seeds are held out for reporting.
+#: seeds 2 and 3 chose it as the default (docs/stpik.md): results on these are not held out.
+CONSULTED_SEEDS = (0, 1, 2, 3)
+#: Seeds held out from every choice so far, for reporting (``--seeds 4,5``).
 HELD_OUT_SEEDS = (4, 5)
 #: The default paired comparison: STPIK's new default against HQP on proxsuite.
 DEFAULT_PAIR = ("stpik-fast", "hqp-proxqp")
@@ -80,6 +83,38 @@ SUCCESS_POSITION_TOL = 0.01  # [m]
 SUCCESS_ANGLE_TOL = 0.05  # [rad]
 #: Bin edges of the violation histogram (depth past safety, rad or m); 0 gets its own bin.
 VIOLATION_BINS = (0.0, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1, np.inf)
+
+
+def parse_seeds(text: str, seed: int) -> tuple[int, ...]:
+    """The ``--seeds`` option: comma-separated seeds or ranges ("4,5", "2-5"; empty: ``seed``).
+
+    Args:
+        text: the option's text.
+        seed: the ``--seed`` option, used when ``text`` is empty.
+
+    Returns:
+        The seeds, in the order given.
+
+    Raises:
+        TaskqpError: a malformed, negative, empty or repeated entry.
+    """
+    if not text.strip():
+        return (seed,)
+    seeds: list[int] = []
+    for part in (p.strip() for p in text.split(",")):
+        bounds = part.split("-")
+        try:
+            if len(bounds) == 1:
+                seeds.append(int(bounds[0]))
+            elif len(bounds) == 2 and int(bounds[0]) <= int(bounds[1]):
+                seeds.extend(range(int(bounds[0]), int(bounds[1]) + 1))
+            else:
+                raise ValueError(part)
+        except ValueError:
+            raise TaskqpError(f"--seeds {text!r}: give seeds >= 0 or ranges a-b, comma-separated") from None
+    if len(set(seeds)) != len(seeds):
+        raise TaskqpError(f"--seeds {text!r}: a seed is repeated")
+    return tuple(seeds)
 
 
 def parse_solvers(text: str) -> tuple[str, ...]:
@@ -185,7 +220,7 @@ def run_scene(job: SceneJob) -> dict:
             error = np.linalg.norm(log.values["ee_pose"][moving, :3] - reference, axis=1)
             runs[name]["tracking_position_rms_m"] = float(np.sqrt(np.mean(error**2)))
             runs[name]["tracking_position_max_m"] = float(error.max())
-    return {"scene": {**scene.describe(), "protocol": job.protocol}, "runs": runs}
+    return {"scene": {**scene.describe(), "seed": job.seed, "protocol": job.protocol}, "runs": runs}
 
 
 def _rate(successes: int, n: int) -> dict:
@@ -396,10 +431,12 @@ def parse_protocols(text: str) -> tuple[str, ...]:
     return names
 
 
-def _run_protocol(ctx: RunContext, protocol: str, solvers: tuple[str, ...], pair, arm: str) -> dict:
+def _run_protocol(
+    ctx: RunContext, protocol: str, solvers: tuple[str, ...], pair, arm: str, seeds: tuple[int, ...]
+) -> dict:
     options = ctx.options
     scenes, duration, dt = options["scenes"], options["duration"], options["dt"]
-    jobs = [SceneJob(i, options["seed"], duration, dt, solvers, arm, protocol) for i in range(scenes)]
+    jobs = [SceneJob(i, seed, duration, dt, solvers, arm, protocol) for seed in seeds for i in range(scenes)]
     results = run_campaign(
         run_scene,
         jobs,
@@ -451,18 +488,20 @@ def run(ctx: RunContext) -> dict:
         raise TaskqpError(f"--pair must name two solvers (a,b), got {pair_text!r}")
     arm = options.get("robot", DEFAULT_ARM)
     make_robot("jaco2", arm)  # an unknown arm fails here, before the campaign starts
+    seeds = parse_seeds(options.get("seeds", ""), options["seed"])
     out = {
         "scenes": scenes,
         "robot": arm,
-        "seed": options["seed"],
-        "held_out": options["seed"] != 0,
+        "seed": seeds[0],
+        "seeds": list(seeds),
+        "held_out": not any(seed in CONSULTED_SEEDS for seed in seeds),
         "duration_s": duration,
         "dt_s": dt,
         "tolerances": {"position_m": SUCCESS_POSITION_TOL, "angle_rad": SUCCESS_ANGLE_TOL},
         "protocols": list(protocols),
     }
     for protocol in protocols:
-        result = _run_protocol(ctx, protocol, solvers, pair, arm)
+        result = _run_protocol(ctx, protocol, solvers, pair, arm, seeds)
         if protocol == "reach":  # the reach protocol's results at the top level, as before
             out.update(result)
         else:
@@ -482,6 +521,13 @@ EXPERIMENT = Experiment(
         Option("duration", float, 5.0, "closed-loop duration of each run [s]"),
         Option("dt", float, 0.01, "control period [s]"),
         Option("seed", int, 0, "campaign seed"),
+        Option(
+            "seeds",
+            str,
+            "",
+            "comma list or ranges of seeds (4,5 or 2-5): --scenes scenes of each, pooled in one table "
+            "(overrides --seed)",
+        ),
         Option(
             "robot",
             str,

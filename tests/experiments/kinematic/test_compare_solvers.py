@@ -154,3 +154,34 @@ def test_physical_depth_counts_from_the_start():
     reentered = depths([-0.004, 0.02, 0.03, -0.003])
     assert reentered["physical_growth"] == 0.003
     assert reentered["safety_growth"] == pytest.approx(0.053 - 0.02)  # 2 cm past safety at its shallowest
+
+
+def test_seeds_are_parsed_as_lists_and_ranges():
+    from experiments.kinematic.compare_solvers import parse_seeds
+    from taskqp import TaskqpError
+
+    assert parse_seeds("", 7) == (7,)
+    assert parse_seeds("4,5", 0) == (4, 5) and parse_seeds("2-5", 0) == (2, 3, 4, 5)
+    assert parse_seeds(" 9, 2-3 ", 0) == (9, 2, 3)
+    for bad in ("4,4", "5-2", "x", "-1", "1-2-3", "2-3,3"):
+        with pytest.raises(TaskqpError, match="--seeds"):
+            parse_seeds(bad, 0)
+
+
+def test_compare_solvers_pools_seeds(tmp_path):
+    """--seeds 0,1: one scene of each seed in one table (the reachable count and the paired
+    comparison over both), every scene tagged with its seed, the runs those of --seed alone."""
+    base = ["run", "compare-solvers", "--scenes", "1", "--duration", "0.3", "--workers", "1"]
+    base += ["--solvers", "stpik-fast,hqp-proxqp"]
+    assert cli.main(base + ["--out", str(tmp_path / "pooled"), "--seeds", "0,1"]) == 0
+    assert cli.main(base + ["--out", str(tmp_path / "alone"), "--seed", "1"]) == 0
+    pooled = json.loads((tmp_path / "pooled" / "compare-solvers" / "summary.json").read_text())
+    alone = json.loads((tmp_path / "alone" / "compare-solvers" / "summary.json").read_text())
+    assert pooled["seeds"] == [0, 1] and not pooled["held_out"]
+    assert [(s["seed"], s["index"]) for s in pooled["per_scene"]] == [(0, 0), (1, 0)]
+    reachable = sum(s["reachable"] for s in pooled["per_scene"])
+    assert pooled["solvers"]["stpik-fast"]["reachable"]["n"] == reachable
+    assert pooled["paired"]["scenes"] == reachable
+    for name in ("stpik-fast", "hqp-proxqp"):
+        a, b = pooled["per_scene"][1]["runs"][name], alone["per_scene"][0]["runs"][name]
+        assert a["final_position_error_m"] == b["final_position_error_m"]
