@@ -52,17 +52,27 @@ def _cycling(items: list, solve):
     return call
 
 
+def _prebuilt(problem, solver: HQP) -> list[list[np.ndarray]]:
+    """DAQP's lifted problem of each of the problem's states as ``solver`` builds it (with its
+    rows, dropped or all), copied: (H, f, A, bupper, blower, sense, break_points) per state."""
+    native = solver._native
+    if native is None:
+        raise TaskqpError("the raw DAQP solves need an HQP on the daqp-hierarchical backend")
+    return [
+        [
+            np.array(a, copy=True)
+            for a in native.problem(
+                solver.evaluate(state, 0.0).levels, solver.weights, solver.velocity_limits
+            )
+        ]
+        for state in problem.states
+    ]
+
+
 def raw_daqp(problem, solver: HQP):
     """A callable solving, in turn, DAQP's prebuilt problem of each of the problem's states
     (as ``solver`` builds it: with its rows, dropped or all)."""
-    native = solver._native
-    if native is None:
-        raise TaskqpError("raw_daqp needs an HQP on the daqp-hierarchical backend")
-    prebuilt = []
-    for state in problem.states:
-        levels = solver.evaluate(state, 0.0).levels
-        prebuilt.append([a.copy() for a in native.problem(levels, solver.weights, solver.velocity_limits)])
-    return _cycling(prebuilt, native.solve_problem)
+    return _cycling(_prebuilt(problem, solver), solver._native.solve_problem)
 
 
 def raw_daqp_model(problem, solver: HQP):
@@ -72,16 +82,9 @@ def raw_daqp_model(problem, solver: HQP):
     working set, then solves (the answer is ``daqp.solve``'s)."""
     import daqp
 
-    native = solver._native
-    if native is None:
-        raise TaskqpError("raw_daqp_model needs an HQP on the daqp-hierarchical backend")
     models: dict[tuple, object] = {}
     items = []
-    for state in problem.states:
-        levels = solver.evaluate(state, 0.0).levels
-        H, f, A, bupper, blower, sense, break_points = (
-            np.array(a, copy=True) for a in native.problem(levels, solver.weights, solver.velocity_limits)
-        )
+    for H, f, A, bupper, blower, sense, break_points in _prebuilt(problem, solver):
         key = (A.shape, tuple(break_points))
         if key not in models:
             model = daqp.Model()

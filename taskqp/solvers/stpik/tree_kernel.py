@@ -475,7 +475,7 @@ def _visit(mask, memo, problem, judge, seen):
     seen_y[n, :] = y
     seen_damp[n, :] = memo[3][leaf]
     seen_nd[n] = memo[4][leaf]
-    if judge[4] == 2:  # RULE_BARRIER_RESIDUAL
+    if judge[4] == 2 and pushed == 0:  # RULE_BARRIER_RESIDUAL; _beats compares admissible visits only
         _residuals(y, problem, judge[5], seen_res[n])
     count[0] = n + 1
     return n
