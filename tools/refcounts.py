@@ -7,7 +7,7 @@ a few nanoseconds each, which LLVM's refcount pruning removes only where it can 
 redundant. This tool counts them exactly on the bench's case (c) (``taskqp bench stpik``,
 j active set-based tasks, fast search): a child process builds the step, warms it up and
 waits; gdb attaches with a breakpoint on each of the two functions (hits counted, never
-stopping), the child runs ``--steps`` fused steps and exits; the counts per step are printed.
+stopping) and then releases it, the child runs ``--steps`` fused steps and exits; the counts per step are printed.
 Instruction counts (callgrind) miss this cost: each operation is one instruction there.
 
     python tools/refcounts.py --j 10 --steps 20
@@ -101,6 +101,7 @@ def count(j: int, steps: int) -> dict[str, float]:
             f"break *{decref}",
             "ignore 1 1000000000",
             "ignore 2 1000000000",
+            f"shell touch {handshake.with_suffix('.go')}",  # the child starts once both are set
             "continue",
             "info breakpoints",
         ]
@@ -113,8 +114,6 @@ def count(j: int, steps: int) -> dict[str, float]:
             stderr=subprocess.STDOUT,
             text=True,
         )
-        time.sleep(3.0)  # gdb attached and the breakpoints set (the child waits meanwhile)
-        handshake.with_suffix(".go").touch()
         output, _ = gdb.communicate(timeout=3600)
         child.wait(timeout=60)
     hits = [int(h) for h in re.findall(r"already hit (\d+) time", output)]
