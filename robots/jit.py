@@ -119,4 +119,51 @@ def njit(function: F) -> F:
     return numba.njit(cache=True, fastmath=False, nogil=True)(function)  # type: ignore[return-value]
 
 
-__all__ = ["AVAILABLE", "COMPILED_BY_DEFAULT", "njit"]
+def _borrow_python(array: Any) -> Any:
+    """Without numba: the array itself (there are no reference counts to save)."""
+    return array
+
+
+def _keep_alive_python(value: Any) -> None:
+    """Without numba: nothing."""
+
+
+#: ``borrow(array)`` inside a compiled function: the same array (data, shape, strides) without
+#: its owner (a NULL meminfo), so that its views and the calls taking it cost no atomic
+#: reference counts (numba's ``NRT_incref`` / ``NRT_decref`` skip a NULL meminfo). Only for an
+#: array whose owner outlives every use of the borrowed one: a caller's argument (held for the
+#: call) or a local held by :func:`keep_alive` after the last use. Never return a borrowed
+#: array or a view of one (copy it): Python would get memory nobody owns.
+borrow: Callable[[Any], Any] = _borrow_python
+#: ``keep_alive(owner)`` inside a compiled function: no operation, but ``owner`` (and every
+#: array it holds) is not released before this point.
+keep_alive: Callable[[Any], None] = _keep_alive_python
+
+if numba is not None:
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def _borrow(typingctx, array):  # numba's intrinsic signature: (typing context, argument types)
+        if not isinstance(array, types.Array):
+            return None
+
+        def codegen(context, builder, signature, args):
+            value = cgutils.create_struct_proxy(array)(context, builder, value=args[0])
+            value.meminfo = cgutils.get_null_value(value.meminfo.type)
+            value.parent = cgutils.get_null_value(value.parent.type)
+            return value._getvalue()
+
+        return array(array), codegen
+
+    @intrinsic
+    def _keep_alive(typingctx, value):
+        def codegen(context, builder, signature, args):
+            return context.get_dummy_value()
+
+        return types.none(value), codegen
+
+    borrow, keep_alive = _borrow, _keep_alive  # type: ignore[assignment]
+
+
+__all__ = ["AVAILABLE", "COMPILED_BY_DEFAULT", "borrow", "keep_alive", "njit"]

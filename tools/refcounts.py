@@ -68,7 +68,8 @@ def count(j: int, steps: int) -> dict[str, float]:
         steps: steps counted.
 
     Returns:
-        {"incref": per step, "decref": per step, "leaves": branches evaluated per step}.
+        {"incref" / "decref": per step with a meminfo (the atomic operations), "incref calls" /
+        "decref calls": all calls per step, "leaves": branches evaluated per step}.
 
     Raises:
         RuntimeError: gdb is missing or the child failed.
@@ -99,8 +100,14 @@ def count(j: int, steps: int) -> dict[str, float]:
         commands = [
             f"break *{incref}",
             f"break *{decref}",
+            f"break *{incref}",
+            f"break *{decref}",
+            "condition 3 $rdi != 0",  # the first argument, the meminfo (x86-64 calling convention)
+            "condition 4 $rdi != 0",
             "ignore 1 1000000000",
             "ignore 2 1000000000",
+            "ignore 3 1000000000",
+            "ignore 4 1000000000",
             f"shell touch {handshake.with_suffix('.go')}",  # the child starts once both are set
             "continue",
             "info breakpoints",
@@ -117,9 +124,15 @@ def count(j: int, steps: int) -> dict[str, float]:
         output, _ = gdb.communicate(timeout=3600)
         child.wait(timeout=60)
     hits = [int(h) for h in re.findall(r"already hit (\d+) time", output)]
-    if len(hits) != 2:
-        raise RuntimeError(f"gdb did not report both breakpoints:\n{output[-2000:]}")
-    return {"incref": hits[0] / steps, "decref": hits[1] / steps, "leaves": float(leaves)}
+    if len(hits) != 4:
+        raise RuntimeError(f"gdb did not report the four breakpoints:\n{output[-2000:]}")
+    return {
+        "incref calls": hits[0] / steps,
+        "decref calls": hits[1] / steps,
+        "incref": hits[2] / steps,
+        "decref": hits[3] / steps,
+        "leaves": float(leaves),
+    }
 
 
 def main() -> None:
@@ -139,7 +152,8 @@ def main() -> None:
     print(
         f"case (c) j = {args.j}: {result['incref']:.0f} NRT_incref + {result['decref']:.0f} NRT_decref "
         f"per step ({total:.0f} atomic operations, {total / result['leaves']:.0f} per leaf over "
-        f"{result['leaves']:.0f} leaves)"
+        f"{result['leaves']:.0f} leaves); calls with a NULL meminfo (borrowed arrays, no atomic): "
+        f"{result['incref calls'] - result['incref']:.0f} + {result['decref calls'] - result['decref']:.0f}"
     )
 
 

@@ -34,3 +34,28 @@ def test_taskqp_kernels_are_keyed_on_the_sources_digest() -> None:
     for dispatcher in (kernels._damping, tree_kernel._solve_step):
         stamp = dispatcher._cache._impl.locator.get_source_stamp()
         assert isinstance(stamp, tuple) and stamp[1] == jit.SOURCES_DIGEST
+
+
+@pytest.mark.skipif(not jit.AVAILABLE, reason="numba is not installed")
+def test_borrow_drops_the_owner_and_keep_alive_holds_it() -> None:
+    import numpy as np
+
+    @jit.njit
+    def borrowed_sum(a):  # a local owner, borrowed, summed through views, then released
+        owner = a * 2.0
+        view = jit.borrow(owner)
+        total = 0.0
+        for i in range(view.shape[0]):
+            total += view[i:][0]
+        jit.keep_alive(owner)
+        return total
+
+    @jit.njit
+    def returned(a):
+        return jit.borrow(a)[1:]
+
+    a = np.arange(5.0)
+    assert borrowed_sum(a) == 20.0
+    view = returned(a)  # what the kernels must never do: the result has no owner
+    assert view.base is None and not view.flags.owndata
+    assert np.array_equal(view, a[1:])

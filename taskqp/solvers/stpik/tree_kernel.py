@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.jit import borrow, keep_alive
 from taskqp.solvers.damping.base import RANK_TOLERANCE
 from taskqp.solvers.stpik import kernels
 from taskqp.solvers.stpik.packed import UPPER, PackedStep
@@ -143,21 +144,20 @@ def covers(n_levels: int, n_active: int, config: CompiledConfig) -> bool:
     return kernels.available() and config.modes.shape[0] >= n_levels and n_active <= MAX_ACTIVE
 
 
-def solve_packed(step: PackedStep, config: CompiledConfig, memo_capacity: int = 0) -> CompiledResult:
-    """The activation-tree search and the saturation of one step, compiled (module doc).
+def kernel_arguments(step: PackedStep, config: CompiledConfig, memo_capacity: int = 0) -> tuple:
+    """The compiled step's arguments for one packed step (:func:`solve_packed`'s call).
 
     Args:
         step: the packed rows (weighted coordinates).
-        config: the configuration (:func:`make_config`); :func:`covers` must hold.
-        memo_capacity: nodes the fast search's tree remembers (0: sized from the step; beyond
-            it nodes are recomputed, with the same results).
+        config: the configuration.
+        memo_capacity: as :func:`solve_packed`'s.
 
     Returns:
-        The :class:`CompiledResult`.
+        The argument tuple of the compiled ``_solve_step``.
     """
     nv = config.limits_y.shape[0]
     j = step.rows.shape[0]
-    zeta, y, mask, evaluated, admissible, damping, n_damping, held, scale, status = _solve_step(
+    return (
         _kernel_array(step.A, float).reshape(-1, nv),
         _kernel_array(step.r, float),
         _kernel_array(step.eq_start, np.int64),
@@ -174,6 +174,24 @@ def solve_packed(step: PackedStep, config: CompiledConfig, memo_capacity: int = 
         _SEARCHES[config.search],
         _SATURATIONS[config.saturation],
         memo_capacity,
+    )
+
+
+def solve_packed(step: PackedStep, config: CompiledConfig, memo_capacity: int = 0) -> CompiledResult:
+    """The activation-tree search and the saturation of one step, compiled (module doc).
+
+    Args:
+        step: the packed rows (weighted coordinates).
+        config: the configuration (:func:`make_config`); :func:`covers` must hold.
+        memo_capacity: nodes the fast search's tree remembers (0: sized from the step; beyond
+            it nodes are recomputed, with the same results).
+
+    Returns:
+        The :class:`CompiledResult`.
+    """
+    j = step.rows.shape[0]
+    zeta, y, mask, evaluated, admissible, damping, n_damping, held, scale, status = _solve_step(
+        *kernel_arguments(step, config, memo_capacity)
     )
     return CompiledResult(
         zeta=zeta,
@@ -700,51 +718,11 @@ def _solve_step(
     if j == 0:  # no set-based task active: the recursion alone (LevelRecursion.solve)
         mask, evaluated = everything, 1
         y, damping, n_damping = _recursion(problem, nv, width)
-    elif search == 1:  # SEARCH_EXHAUSTIVE: room for the whole tree up to j = 14
-        if memo_capacity == 0 and j <= 14:
-            memo_capacity = 2 ** (j + 1) + 2 * n_levels
-        memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity)
-        mask, y, damping, n_damping, found = _search_exhaustive(memo, problem, judge)
-        evaluated = np.int64(1) << j
     else:
-        capacity = 4 * (j + 1) * (j + 1) + 2 ** (FAST_ENUMERATION_LIMIT + 2) + 64
-        if j < 20:
-            capacity = min(capacity, 2**j + 1)
-        seen = (  # read only below the count
-            np.empty(capacity, dtype=np.int64),
-            np.empty(capacity, dtype=np.bool_),
-            np.empty(capacity),
-            np.empty(capacity, dtype=np.int64),
-            np.empty((capacity, nv)),
-            np.empty((capacity, width)),
-            np.empty(capacity, dtype=np.int64),
-            np.zeros(1, dtype=np.int64),
-            np.zeros((capacity if rule == 2 else 1, n_levels)),
+        mask, y, damping, n_damping, found, evaluated = _tree_search(
+            problem, judge, sides, nv, width, search, memo_capacity
         )
-        memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity)
-        if rule != 0:  # the barrier rules
-            index = _search_by_count(memo, problem, judge, seen)
-        else:
-            index = _search_eligible(memo, problem, judge, seen, rates, sides)
-        evaluated = seen[7][0]
-        if index >= 0:
-            mask, y, damping, n_damping = (
-                seen[0][index],
-                seen[4][index].copy(),
-                seen[5][index],
-                seen[6][index],
-            )
-        else:
-            found = False
-            for i in range(seen[7][0]):
-                if seen[0][i] == everything:
-                    evaluated -= 1
-            evaluated += 1
-            mask, y, damping, n_damping = everything, seen[4][0].copy(), seen[5][0], seen[6][0]
     admissible = found
-    if not found:  # no admissible branch: all on
-        leaf = _memo_leaf(everything, memo, problem)
-        mask, y, damping, n_damping = everything, memo[0][leaf].copy(), memo[3][leaf].copy(), memo[4][leaf]
     # the saturation (saturation.py), in zeta coordinates as the Python path computes it
     zeta = y * w_inv_sqrt if weighted else y.copy()
     held = np.zeros(0, dtype=np.int64)
@@ -764,6 +742,135 @@ def _solve_step(
     if scale < 1.0:
         zeta = zeta * scale
     return zeta, y, mask, evaluated, admissible, damping, n_damping, held, scale, 0
+
+
+def _borrow_problem(problem):
+    """``problem`` with its arrays borrowed (:func:`robots.jit.borrow`)."""
+    A, r, eq_start, rows, rates, act_start, modes, last, tolerances = problem
+    return (
+        borrow(A),
+        borrow(r),
+        borrow(eq_start),
+        borrow(rows),
+        borrow(rates),
+        borrow(act_start),
+        borrow(modes),
+        last,
+        tolerances,
+    )
+
+
+def _borrow_judge(judge):
+    """``judge`` with its arrays borrowed."""
+    rows, outward, allowance, row_norms, rule, ties = judge
+    return borrow(rows), borrow(outward), borrow(allowance), borrow(row_norms), rule, borrow(ties)
+
+
+def _borrow_memo(memo):
+    """The memo of :func:`_new_memo` with its arrays borrowed."""
+    node_y, node_Ni, node_has, node_damp, node_nd, Ns, t_level, t_key, t_node, counts, prefix = memo
+    return (
+        borrow(node_y),
+        borrow(node_Ni),
+        borrow(node_has),
+        borrow(node_damp),
+        borrow(node_nd),
+        borrow(Ns),
+        borrow(t_level),
+        borrow(t_key),
+        borrow(t_node),
+        borrow(counts),
+        borrow(prefix),
+    )
+
+
+def _borrow_seen(seen):
+    """The visits of :func:`_new_seen` with their arrays borrowed."""
+    masks, admissible, norms, pushed, solutions, damping, n_damping, count, residuals = seen
+    return (
+        borrow(masks),
+        borrow(admissible),
+        borrow(norms),
+        borrow(pushed),
+        borrow(solutions),
+        borrow(damping),
+        borrow(n_damping),
+        borrow(count),
+        borrow(residuals),
+    )
+
+
+def _tree_search(owned_problem, owned_judge, owned_sides, nv, width, search, memo_capacity):
+    """The activation-tree search of a step with j > 0 active tasks (``ActivationTree``):
+    (mask, y, damping, damping count, found, evaluated), every array returned a fresh copy.
+
+    The search runs on borrowed arrays (:func:`robots.jit.borrow`): the arguments' own (the
+    caller holds them for the call) and the memo's and visits' (held here to the end by
+    :func:`robots.jit.keep_alive`). Its views then cost no atomic reference counts, which were
+    ~45% of a j = 10 step (docs/performance.md)."""
+    problem = _borrow_problem(owned_problem)
+    judge = _borrow_judge(owned_judge)
+    sides = borrow(owned_sides)
+    eq_start, rates, act_start = problem[2], problem[4], problem[5]
+    rule = judge[4]
+    j = judge[0].shape[0]
+    n_levels = eq_start.shape[0] - 1
+    everything = (np.int64(1) << j) - 1
+    found = True
+    if search == 1:  # SEARCH_EXHAUSTIVE: room for the whole tree up to j = 14
+        if memo_capacity == 0 and j <= 14:
+            memo_capacity = 2 ** (j + 1) + 2 * n_levels
+        owned_memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity)
+        memo = _borrow_memo(owned_memo)
+        mask, y, damping, n_damping, found = _search_exhaustive(memo, problem, judge)
+        evaluated = np.int64(1) << j
+    else:
+        capacity = 4 * (j + 1) * (j + 1) + 2 ** (FAST_ENUMERATION_LIMIT + 2) + 64
+        if j < 20:
+            capacity = min(capacity, 2**j + 1)
+        owned_seen = _new_seen(capacity, nv, width, n_levels, rule)
+        seen = _borrow_seen(owned_seen)
+        owned_memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity)
+        memo = _borrow_memo(owned_memo)
+        if rule != 0:  # the barrier rules
+            index = _search_by_count(memo, problem, judge, seen)
+        else:
+            index = _search_eligible(memo, problem, judge, seen, rates, sides)
+        evaluated = seen[7][0]
+        if index < 0:  # the all-on fallback below: counted once
+            found = False
+            for i in range(seen[7][0]):
+                if seen[0][i] == everything:
+                    evaluated -= 1
+            evaluated += 1
+            index = 0
+        mask, y, damping, n_damping = (
+            seen[0][index],
+            seen[4][index].copy(),
+            seen[5][index].copy(),
+            seen[6][index],
+        )
+        keep_alive(owned_seen)
+    if not found:  # no admissible branch: all on
+        leaf = _memo_leaf(everything, memo, problem)
+        mask, y, damping, n_damping = everything, memo[0][leaf].copy(), memo[3][leaf].copy(), memo[4][leaf]
+    keep_alive(owned_memo)
+    return mask, y, damping, n_damping, found, evaluated
+
+
+def _new_seen(capacity, nv, width, n_levels, rule):
+    """The visited branches (``_visit``'s ``seen``), read only below the count."""
+    return (
+        np.empty(capacity, dtype=np.int64),
+        np.empty(capacity, dtype=np.bool_),
+        np.empty(capacity),
+        np.empty(capacity, dtype=np.int64),
+        np.empty((capacity, nv)),
+        np.empty((capacity, width)),
+        np.empty(capacity, dtype=np.int64),
+        np.zeros(1, dtype=np.int64),
+        np.zeros((capacity if rule == 2 else 1, n_levels)),
+    )
 
 
 def _saturate_in_null_space(problem, mask, zeta, limits_y, inverse_limits, w_inv_sqrt, weighted, judge):
@@ -865,6 +972,12 @@ if kernels.numba is not None:
     _search_by_count = _njit(_search_by_count)
     _search_eligible = _njit(_search_eligible)
     _saturate_in_null_space = _njit(_saturate_in_null_space)
+    _borrow_problem = _njit(_borrow_problem)
+    _borrow_judge = _njit(_borrow_judge)
+    _borrow_memo = _njit(_borrow_memo)
+    _borrow_seen = _njit(_borrow_seen)
+    _new_seen = _njit(_new_seen)
+    _tree_search = _njit(_tree_search)
     _solve_step = _njit(_solve_step)
 
 

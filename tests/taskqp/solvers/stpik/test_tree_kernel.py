@@ -142,6 +142,39 @@ def test_compiled_step_with_a_small_tree_memo():
     assert overflowed >= 10
 
 
+def test_compiled_step_returns_arrays_it_owns():
+    """The search runs on borrowed arrays (robots.jit.borrow, no owner); every array the step
+    returns must still own its memory (a numba MemInfo as its base: a borrowed one has none and
+    would dangle once the step's memo is freed), on every path: no set-based task, fast and
+    exhaustive search, found or the all-on fallback, a small memo, either saturation."""
+    rng = np.random.default_rng(41)
+    paths = set()
+    for trial in range(120):
+        j = trial % 9
+        situation = _situation(rng, j)
+        nv, equality, active, limits, w, strategies = situation
+        search, rule, saturation = OPTIONS[trial % len(OPTIONS)]
+        w_inv_sqrt = np.ones(nv) if w is None else 1.0 / np.sqrt(w)
+        modes = [kernels.damping_mode(s) for s in strategies]
+        config = tree_kernel.make_config(
+            modes, limits / w_inv_sqrt, 1.0 / limits, w_inv_sqrt, w is not None, rule, search, saturation
+        )
+        arguments = tree_kernel.kernel_arguments(pack(equality, active, nv), config, 3 * (trial % 2))
+        zeta, y, _, _, admissible, damping, n_damping, held, _, _ = tree_kernel._solve_step(*arguments)
+        for name, array in (("zeta", zeta), ("y", y), ("damping", damping), ("held", held)):
+            assert array.base is not None, f"trial {trial}: {name} has no owner"
+        expected = tree_kernel.solve_packed(pack(equality, active, nv), config, 3 * (trial % 2))
+        np.testing.assert_array_equal(zeta, expected.zeta)
+        assert tuple(damping[:n_damping].tolist()) == expected.damping
+        paths.add((j > 0, search, bool(admissible)))
+    assert {
+        (True, "fast", False),
+        (True, "exhaustive", False),
+        (True, "fast", True),
+        (False, "fast", True),
+    } <= paths
+
+
 def test_read_only_packed_step():
     """A packed step of read-only arrays (a producer's constant Jacobians) gives the same result."""
     rng = np.random.default_rng(23)
