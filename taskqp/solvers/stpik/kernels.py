@@ -160,19 +160,18 @@ def _forward(L: np.ndarray, B: np.ndarray) -> np.ndarray:
     return Z
 
 
-def _cholesky_step(L: np.ndarray, A: np.ndarray, residual: np.ndarray, y: np.ndarray):
-    """(y + Z^T w, Z) with Z = L^-1 A, w = L^-1 residual: with L L^T = A A^T + lambda^2 I the
-    damped step A^T (A A^T + lambda^2 I)^-1 residual of Eq. (4.8)."""
+def _cholesky_step(L: np.ndarray, A: np.ndarray, residual: np.ndarray, y: np.ndarray, y_out: np.ndarray):
+    """Z = L^-1 A, with y + Z^T w (w = L^-1 residual) into ``y_out``: with L L^T = A A^T +
+    lambda^2 I the damped step A^T (A A^T + lambda^2 I)^-1 residual of Eq. (4.8)."""
     m, nv = A.shape
     Z = _forward(L, A)
     w = _forward(L, residual.reshape(m, 1))
-    y_new = y.copy()
     for c in range(nv):
         v = 0.0
         for i in range(m):
             v += Z[i, c] * w[i, 0]
-        y_new[c] += v
-    return y_new, Z
+        y_out[c] = y[c] + v
+    return Z
 
 
 def _min_eigenvalue(G: np.ndarray) -> float:
@@ -305,11 +304,85 @@ def _level_step_py(
 ):
     """One level: (y_i, N_i, lambda, path) with path 0 = no rank (unchanged), 1 = closed-form
     one row, 2 = Cholesky, 3 = SVD, 4 = damped last level. ``N`` is read only when
-    ``has_projector``; N_i is only meaningful when ``need_projector``."""
+    ``has_projector``; N_i is only meaningful when ``need_projector``
+    (:func:`_level_step_into` with fresh outputs)."""
     m, nv = rows.shape
+    y_new = np.empty(nv)
+    A, residual = np.empty((m, nv)), np.empty(m)
+    if need_projector:
+        N_new = np.empty((nv, nv))
+        lam, path = _level_step_into(
+            rows,
+            rates,
+            y,
+            N,
+            has_projector,
+            mode,
+            p1,
+            p2,
+            True,
+            rank_tol,
+            condition,
+            margin,
+            y_new,
+            N_new,
+            A,
+            residual,
+        )
+        if path != 0:
+            return y_new, N_new, lam, path
+    else:  # N_i is not computed: N itself is returned, as the output is never written
+        lam, path = _level_step_into(
+            rows,
+            rates,
+            y,
+            N,
+            has_projector,
+            mode,
+            p1,
+            p2,
+            False,
+            rank_tol,
+            condition,
+            margin,
+            y_new,
+            N,
+            A,
+            residual,
+        )
+        if path != 0:
+            return y_new, N, lam, path
+    return y.copy(), N.copy(), lam, 0
+
+
+def _level_step_into(
+    rows,
+    rates,
+    y,
+    N,
+    has_projector,
+    mode,
+    p1,
+    p2,
+    need_projector,
+    rank_tol,
+    condition,
+    margin,
+    y_out,
+    N_out,
+    A_buffer,
+    residual_buffer,
+):
+    """One level into ``y_out`` (nv,) and, when ``need_projector``, ``N_out`` (nv, nv) (both
+    written only when the path is not 0; neither may alias ``y`` / ``N``): (lambda, path) as
+    :func:`_level_step_py`'s. ``N`` is read only when ``has_projector``. ``A_buffer`` (>= m, nv)
+    and ``residual_buffer`` (>= m,) are scratch for J N and r - J y."""
+    m, nv = rows.shape
+    A, residual = A_buffer[:m], residual_buffer[:m]
+    for i in range(m):
+        residual[i] = rates[i]
     if has_projector:  # A = J N, residual = r - J y
-        A = np.zeros((m, nv))
-        residual = rates.copy()
+        A[:, :] = 0.0
         for i in range(m):
             for k in range(nv):
                 a = rows[i, k]
@@ -318,26 +391,24 @@ def _level_step_py(
                     for c in range(nv):
                         A[i, c] += a * N[k, c]
     else:
-        A = rows.copy()
-        residual = rates.copy()
+        for i in range(m):
+            for c in range(nv):
+                A[i, c] = rows[i, c]
     if m == 1:
         s0 = np.sqrt(np.dot(A[0], A[0]))
         if s0 <= rank_tol:
-            return y.copy(), N.copy(), 0.0, 0
+            return 0.0, 0
         lam = _damping(mode, p1, p2, s0)
         gain = s0 / (s0 * s0 + lam * lam) * residual[0]
-        v = np.empty(nv)  # the row's direction; y + v gain and N - v v^T without temporaries
-        y_new = np.empty(nv)
+        v = A[0]  # the row's direction, in place; y + v gain and N - v v^T without temporaries
         for c in range(nv):
             v[c] = A[0, c] / s0
-            y_new[c] = y[c] + v[c] * gain
-        if not need_projector:
-            return y_new, N, lam, 1
-        N_new = np.empty((nv, nv))
-        for a in range(nv):
-            for b in range(nv):
-                N_new[a, b] = N[a, b] - v[a] * v[b]
-        return y_new, N_new, lam, 1
+            y_out[c] = y[c] + v[c] * gain
+        if need_projector:
+            for a in range(nv):
+                for b in range(nv):
+                    N_out[a, b] = N[a, b] - v[a] * v[b]
+        return lam, 1
     if m <= nv:
         G = np.empty((m, m))
         trace = 0.0
@@ -358,22 +429,24 @@ def _level_step_py(
                 lam = p1 if mode == MODE_CONSTANT else 0.0
                 # G = L L^T; Z = L^-1 A, w = L^-1 r: A^+ r = Z^T w, A^+ A = Z^T Z
                 L, _ = _cholesky_lower(G if lam == 0.0 else G + lam * lam * np.eye(m), 0.0)
-                y_new, Z = _cholesky_step(L, A, residual, y)
+                Z = _cholesky_step(L, A, residual, y, y_out)
                 if not need_projector:
-                    return y_new, N, lam, 2
+                    return lam, 2
                 if lam > 0.0:  # the projector takes the undamped G
                     L, _ = _cholesky_lower(G, 0.0)
                     Z = _forward(L, A)
-                N_new = N.copy()
+                for a in range(nv):
+                    for b in range(nv):
+                        N_out[a, b] = N[a, b]
                 for a in range(nv):
                     for b in range(a, nv):
                         v = 0.0
                         for i in range(m):
                             v += Z[i, a] * Z[i, b]
-                        N_new[a, b] -= v
+                        N_out[a, b] -= v
                         if b != a:
-                            N_new[b, a] -= v
-                return y_new, N_new, lam, 2
+                            N_out[b, a] -= v
+                return lam, 2
         if not need_projector and mode != MODE_NONE:  # the last level, damped: no SVD needed
             lam = (
                 p1 if mode == MODE_CONSTANT else _damping(mode, p1, p2, np.sqrt(max(_min_eigenvalue(G), 0.0)))
@@ -383,7 +456,8 @@ def _level_step_py(
                 L, well_conditioned = _cholesky_lower(damped, condition * condition * (trace + m * lam * lam))
                 if well_conditioned:  # cond(G + lambda^2 I) < 1 / condition^2: A^T (G + lambda^2 I)^-1 r
                     L, _ = _cholesky_lower(damped, 0.0)
-                    return _cholesky_step(L, A, residual, y)[0], N, lam, 4
+                    _cholesky_step(L, A, residual, y, y_out)
+                    return lam, 4
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
     lam = _damping(mode, p1, p2, s[s.size - 1])
     gamma = U.T @ residual
@@ -394,15 +468,16 @@ def _level_step_py(
             f[i] = s[i] / (s[i] * s[i] + lam * lam)
         elif s[i] > threshold:
             f[i] = 1.0 / s[i]
-    y_new = y + Vt.T @ (f * gamma)
+    y_out[:] = y + Vt.T @ (f * gamma)
     if not need_projector:
-        return y_new, N, lam, 3
+        return lam, 3
     rank = 0
     for i in range(s.size):
         if s[i] > threshold:
             rank += 1
     Vr = np.ascontiguousarray(Vt[:rank])
-    return y_new, N - np.ascontiguousarray(Vr.T) @ Vr, lam, 3
+    N_out[:, :] = N - np.ascontiguousarray(Vr.T) @ Vr
+    return lam, 3
 
 
 if numba is not None:
@@ -414,6 +489,7 @@ if numba is not None:
     _count_below = _njit(_count_below)
     _min_eigenvalue = _njit(_min_eigenvalue)
     _cholesky_step = _njit(_cholesky_step)
+    _level_step_into = _njit(_level_step_into)
     _level_step = _njit(_level_step_py)
 else:  # pragma: no cover
     _level_step = _level_step_py

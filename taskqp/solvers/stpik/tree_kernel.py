@@ -286,12 +286,17 @@ def _level_size(eq_start, act_start, level, mask):
 def _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv):
     """Level ``level``'s stacked rows and rates for the branch ``mask`` (equality rows first,
     then the kept-on set-based rows in index order); m = 0 when the level has none."""
-    lo, hi = eq_start[level], eq_start[level + 1]
     m = _level_size(eq_start, act_start, level, mask)
     J = np.empty((m, nv))
     v = np.empty(m)
+    _stack_level_rows(A, r, eq_start, rows, rates, act_start, level, mask, J, v)
+    return J, v, m
+
+
+def _stack_level_rows(A, r, eq_start, rows, rates, act_start, level, mask, J, v):
+    """:func:`_level_rows` into the first m rows of ``J`` and entries of ``v``; returns m."""
     i = 0
-    for e in range(lo, hi):
+    for e in range(eq_start[level], eq_start[level + 1]):
         J[i, :] = A[e]
         v[i] = r[e]
         i += 1
@@ -300,7 +305,7 @@ def _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv):
             J[i, :] = rows[k]
             v[i] = rates[k]
             i += 1
-    return J, v, m
+    return i
 
 
 def _solve_level(J, v, y, N, has_projector, modes, level, need, tolerances):
@@ -322,14 +327,40 @@ def _solve_level(J, v, y, N, has_projector, modes, level, need, tolerances):
     )
 
 
-def _new_memo(nv, width, n_levels, act_start, j, capacity):
+def _solve_level_into(J, v, y, N, has_projector, modes, level, need, tolerances, y_out, N_out, A, residual):
+    """:func:`_solve_level` into ``y_out`` / ``N_out`` with scratch ``A`` / ``residual``
+    (kernels._level_step_into): (lambda, path)."""
+    rank_tol, condition, margin = tolerances
+    return kernels._level_step_into(
+        J,
+        v,
+        y,
+        N,
+        has_projector,
+        int(modes[level, 0]),
+        modes[level, 1],
+        modes[level, 2],
+        need,
+        rank_tol,
+        condition,
+        margin,
+        y_out,
+        N_out,
+        A,
+        residual,
+    )
+
+
+def _new_memo(nv, width, n_levels, act_start, j, capacity, max_rows):
     """The fast search's tree memo (``ActivationTree._memo``) in flat arrays: nodes (y, index
     of their projector, has projector, damping, damping count), projectors, an open-addressing
-    table (level, prefix of flags) -> node, the counts [nodes, projectors, table entries], and per level the
-    bits of its prefix. Node 0 and projector 0 are the root (y = 0, N = I). The last two slots
-    of each store are scratch: once a store is full, further nodes are computed there and not
-    remembered (the same results, recomputed when visited again). ``capacity`` > 0: that many
-    nodes and projectors (tests), else sized from j and the levels."""
+    table (level, prefix of flags) -> node, the counts [nodes, projectors, table entries], per
+    level the bits of its prefix, and room for one level's stacked rows and rates and scratch of
+    the same size for the level kernel (``max_rows``). Node 0 and projector 0 are the root
+    (y = 0, N = I). The last two slots of each store are scratch: once a store is full, further
+    nodes are computed there and not remembered (the same results, recomputed when visited
+    again). ``capacity`` > 0: that many nodes and projectors (tests), else sized from j and the
+    levels. The level kernel writes a node's y and projector into their slots directly."""
     n_nodes = 2 + max(64, 2 * (j + 1) * max(n_levels, 1))
     n_projectors = 2 + max(16, (j + 1) * max(n_levels, 1))
     if capacity > 0:
@@ -364,6 +395,10 @@ def _new_memo(nv, width, n_levels, act_start, j, capacity):
         np.full(size, -1, dtype=np.int64),
         np.array([1, 1, 0], dtype=np.int64),
         prefix,
+        np.empty((max_rows, nv)),
+        np.empty(max_rows),
+        np.empty((max_rows, nv)),
+        np.empty(max_rows),
     )
 
 
@@ -379,10 +414,11 @@ def _slot(level, key, table_level, table_key, table_node):
 def _memo_leaf(mask, memo, problem):
     """``ActivationTree.leaf``: the deepest remembered node of the branch's prefix of choices is
     reused, the levels below are computed and remembered. Returns the leaf's node index."""
-    node_y, node_Ni, node_has, node_damp, node_nd, Ns, t_level, t_key, t_node, counts, prefix = memo
+    node_y, node_Ni, node_has, node_damp, node_nd, Ns, t_level, t_key, t_node, counts, prefix, J, v, JN, w = (
+        memo
+    )
     A, r, eq_start, rows, rates, act_start, modes, last, tolerances = problem
     n_levels = eq_start.shape[0] - 1
-    nv = node_y.shape[1]
     cap_nodes, cap_projectors = node_y.shape[0] - 2, Ns.shape[0] - 2
     start, node = 0, 0
     for level in range(n_levels - 1, -1, -1):
@@ -393,34 +429,45 @@ def _memo_leaf(mask, memo, problem):
     for level in range(start, n_levels):
         full = counts[0] >= cap_nodes or counts[1] >= cap_projectors or 2 * counts[2] >= t_node.shape[0]
         if _level_size(eq_start, act_start, level, mask) > 0:
-            J, v, _ = _level_rows(A, r, eq_start, rows, rates, act_start, level, mask, nv)
+            m = _stack_level_rows(A, r, eq_start, rows, rates, act_start, level, mask, J, v)
             need = level < last
             parent_N = node_Ni[node]
-            y_k, N_k, lam, path = _solve_level(
-                J, v, node_y[node], Ns[parent_N], node_has[node], modes, level, need, tolerances
-            )
-            if full:  # scratch: the slot the parent does not use
+            if full:  # scratch: the slots the parent does not use
                 child = cap_nodes if node != cap_nodes else cap_nodes + 1
+                slot = cap_projectors if parent_N != cap_projectors else cap_projectors + 1
             else:
                 child = counts[0]
                 counts[0] += 1
+                slot = counts[1]
+            lam, path = _solve_level_into(
+                J[:m],
+                v[:m],
+                node_y[node],
+                Ns[parent_N],
+                node_has[node],
+                modes,
+                level,
+                need,
+                tolerances,
+                node_y[child],
+                Ns[slot],
+                JN,
+                w,
+            )
             nd = node_nd[node]
             node_damp[child, :] = node_damp[node]
             node_damp[child, nd] = 0.0 if path == 0 else lam
             node_nd[child] = nd + 1
+            if path == 0:
+                node_y[child, :] = node_y[node]
             if path == 0 or not need:
                 node_Ni[child] = parent_N
                 node_has[child] = node_has[node]
-            else:
-                if full:
-                    slot = cap_projectors if parent_N != cap_projectors else cap_projectors + 1
-                else:
-                    slot = counts[1]
+            else:  # the level kernel wrote the projector into the slot
+                if not full:
                     counts[1] += 1
-                Ns[slot, :, :] = N_k
                 node_Ni[child] = slot
                 node_has[child] = True
-            node_y[child, :] = node_y[node] if path == 0 else y_k
             node = child
         if not full:
             h = _slot(level, mask & prefix[level], t_level, t_key, t_node)
@@ -768,7 +815,9 @@ def _borrow_judge(judge):
 
 def _borrow_memo(memo):
     """The memo of :func:`_new_memo` with its arrays borrowed."""
-    node_y, node_Ni, node_has, node_damp, node_nd, Ns, t_level, t_key, t_node, counts, prefix = memo
+    node_y, node_Ni, node_has, node_damp, node_nd, Ns, t_level, t_key, t_node, counts, prefix, J, v, JN, w = (
+        memo
+    )
     return (
         borrow(node_y),
         borrow(node_Ni),
@@ -781,6 +830,10 @@ def _borrow_memo(memo):
         borrow(t_node),
         borrow(counts),
         borrow(prefix),
+        borrow(J),
+        borrow(v),
+        borrow(JN),
+        borrow(w),
     )
 
 
@@ -820,7 +873,7 @@ def _tree_search(owned_problem, owned_judge, owned_sides, nv, width, search, mem
     if search == 1:  # SEARCH_EXHAUSTIVE: room for the whole tree up to j = 14
         if memo_capacity == 0 and j <= 14:
             memo_capacity = 2 ** (j + 1) + 2 * n_levels
-        owned_memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity)
+        owned_memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity, problem[0].shape[0] + j)
         memo = _borrow_memo(owned_memo)
         mask, y, damping, n_damping, found = _search_exhaustive(memo, problem, judge)
         evaluated = np.int64(1) << j
@@ -830,7 +883,7 @@ def _tree_search(owned_problem, owned_judge, owned_sides, nv, width, search, mem
             capacity = min(capacity, 2**j + 1)
         owned_seen = _new_seen(capacity, nv, width, n_levels, rule)
         seen = _borrow_seen(owned_seen)
-        owned_memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity)
+        owned_memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity, problem[0].shape[0] + j)
         memo = _borrow_memo(owned_memo)
         if rule != 0:  # the barrier rules
             index = _search_by_count(memo, problem, judge, seen)
@@ -957,10 +1010,12 @@ if kernels.numba is not None:
     _residuals = _njit(_residuals)
     _residual_order = _njit(_residual_order)
     _level_size = _njit(_level_size)
+    _stack_level_rows = _njit(_stack_level_rows)
     _level_rows = _njit(_level_rows)
     _check = _njit(_check)
     _new_memo = _njit(_new_memo)
     _solve_level = _njit(_solve_level)
+    _solve_level_into = _njit(_solve_level_into)
     _slot = _njit(_slot)
     _memo_leaf = _njit(_memo_leaf)
     _recursion = _njit(_recursion)
