@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from robots.chain import joint_poses, point_jacobian
-from robots.jit import njit
+from robots.jit import borrow, keep_alive, njit
 from tasks.base import SetBasedTask, Task, Thresholds
 from tasks.distance import ObstacleDistance, SelfHit, VirtualWall
 from tasks.end_effector import (
@@ -462,19 +462,20 @@ def _evaluate_activated(
         they overflow when summed) or EULER_SINGULAR (T(eta2) singular, Eq. 2.13).
     """
     nj, nv = joints.shape[0], A.shape[1]
-    R = np.empty((nj, 3, 3))
-    p = np.empty((nj, 3))
+    # the scratch in one allocation, borrowed (robots.jit.borrow; held to every return by
+    # keep_alive): its views then cost no atomic reference counts
+    owner = np.empty(12 * nj + 12 * nv + 40)
+    work = borrow(owner)
+    R = work[: 9 * nj].reshape((nj, 3, 3))
+    p = work[9 * nj : 12 * nj].reshape((nj, 3))
+    at = 12 * nj
+    J = work[at : at + 6 * nv].reshape((6, nv))
+    J_b = work[at + 6 * nv : at + 12 * nv].reshape((6, nv))
+    at += 12 * nv
+    point, point_b, Rf = work[at : at + 3], work[at + 3 : at + 6], work[at + 6 : at + 15].reshape((3, 3))
+    quaternion, error, gradient = work[at + 15 : at + 19], work[at + 19 : at + 25], work[at + 25 : at + 28]
+    rpy, T = work[at + 28 : at + 31], work[at + 31 : at + 40].reshape((3, 3))
     joint_poses(configuration, joints, geometry, R, p)
-    J = np.empty((6, nv))
-    J_b = np.empty((6, nv))
-    point = np.empty(3)
-    point_b = np.empty(3)
-    Rf = np.empty((3, 3))
-    quaternion = np.empty(4)
-    error = np.empty(6)
-    gradient = np.empty(3)
-    rpy = np.empty(3)
-    T = np.empty((3, 3))
     euler = False
     checksum = 0.0
     n_active = 0
@@ -483,6 +484,7 @@ def _evaluate_activated(
         f = floats[i]
         if (kind == 4 or kind == 11) and not euler:
             if not _vehicle_euler(configuration, rpy, T):
+                keep_alive(owner)
                 return n_active, 2
             euler = True
         if kind < 10:
@@ -601,7 +603,9 @@ def _evaluate_activated(
         for c in range(nv):
             checksum += rows[k, c]
     if not np.isfinite(checksum):
+        keep_alive(owner)
         return n_active, 1
+    keep_alive(owner)
     return n_active, 0
 
 

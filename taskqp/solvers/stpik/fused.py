@@ -19,7 +19,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from robots.jit import njit
+from robots.jit import borrow, njit
 from taskqp.solvers.stpik import tree_kernel
 from taskqp.solvers.stpik.tree_kernel import CompiledConfig
 from taskqp.solvers.task_table import TaskTable
@@ -125,7 +125,39 @@ def _evaluate_and_solve(
     held_out,
     at_limit_out,
 ):
-    """evaluate_activated, then tree_kernel._solve_step on its outputs, into the buffers."""
+    """evaluate_activated, then tree_kernel._solve_step on its outputs, into the buffers. Every
+    array argument is borrowed (robots.jit.borrow: the caller holds them for the call, and only
+    scalars are returned), so the kernels' views of them cost no atomic reference counts."""
+    configuration, joints, geometry, ints, floats = (
+        borrow(configuration),
+        borrow(joints),
+        borrow(geometry),
+        borrow(ints),
+        borrow(floats),
+    )
+    references, weights, A, r, rows, rates = (
+        borrow(references),
+        borrow(weights),
+        borrow(A),
+        borrow(r),
+        borrow(rows),
+        borrow(rates),
+    )
+    levels, sides, errors, active, eq_start, modes = (
+        borrow(levels),
+        borrow(sides),
+        borrow(errors),
+        borrow(active),
+        borrow(eq_start),
+        borrow(modes),
+    )
+    limits_y, inverse_limits, w_inv_sqrt = borrow(limits_y), borrow(inverse_limits), borrow(w_inv_sqrt)
+    zeta_out, damping_out, held_out, at_limit_out = (
+        borrow(zeta_out),
+        borrow(damping_out),
+        borrow(held_out),
+        borrow(at_limit_out),
+    )
     n_active, status = evaluate_activated(
         configuration,
         joints,
