@@ -123,30 +123,30 @@ def _damping(mode: int, p1: float, p2: float, s_min: float) -> float:
     return 0.0
 
 
-def _cholesky_lower(G: np.ndarray, shift: float) -> tuple[np.ndarray, bool]:
-    """L with L L^T = G - shift I (m, m), and whether G - shift I is positive definite."""
+def _cholesky_lower(G: np.ndarray, shift: float, L: np.ndarray) -> bool:
+    """L (m, m, overwritten) with L L^T = G - shift I; whether G - shift I is positive definite."""
     m = G.shape[0]
-    L = np.zeros((m, m))
+    L[:, :] = 0.0
     for j in range(m):
         d = G[j, j] - shift
         for k in range(j):
             d -= L[j, k] * L[j, k]
         if d <= 0.0:
-            return L, False
+            return False
         L[j, j] = np.sqrt(d)
         for i in range(j + 1, m):
             v = G[i, j]
             for k in range(j):
                 v -= L[i, k] * L[j, k]
             L[i, j] = v / L[j, j]
-    return L, True
+    return True
 
 
-def _forward(L: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """Z with L Z = B (L lower triangular (m, m), B (m, k)); row by row (each element's
-    operations in the order of the textbook loop, so the same bits, only vectorised)."""
+def _forward(L: np.ndarray, B: np.ndarray, Z: np.ndarray) -> None:
+    """Z (m, k, overwritten) with L Z = B (L lower triangular (m, m), B (m, k)); row by row
+    (each element's operations in the order of the textbook loop, so the same bits, only
+    vectorised)."""
     m, k = B.shape
-    Z = np.empty((m, k))
     for i in range(m):
         for c in range(k):
             Z[i, c] = B[i, c]
@@ -157,21 +157,25 @@ def _forward(L: np.ndarray, B: np.ndarray) -> np.ndarray:
         d = L[i, i]
         for c in range(k):
             Z[i, c] = Z[i, c] / d
-    return Z
 
 
-def _cholesky_step(L: np.ndarray, A: np.ndarray, residual: np.ndarray, y: np.ndarray, y_out: np.ndarray):
-    """Z = L^-1 A, with y + Z^T w (w = L^-1 residual) into ``y_out``: with L L^T = A A^T +
-    lambda^2 I the damped step A^T (A A^T + lambda^2 I)^-1 residual of Eq. (4.8)."""
+def _cholesky_step(L, A, residual, y, y_out, Z, w) -> None:
+    """Z = L^-1 A and w = L^-1 residual (m, 1) into ``Z`` / ``w``, y + Z^T w into ``y_out``:
+    with L L^T = A A^T + lambda^2 I the damped step A^T (A A^T + lambda^2 I)^-1 residual of
+    Eq. (4.8)."""
     m, nv = A.shape
-    Z = _forward(L, A)
-    w = _forward(L, residual.reshape(m, 1))
+    _forward(L, A, Z)
+    _forward(L, residual.reshape(m, 1), w)
     for c in range(nv):
         v = 0.0
         for i in range(m):
             v += Z[i, c] * w[i, 0]
         y_out[c] = y[c] + v
-    return Z
+
+
+def scratch_size(m: int, nv: int) -> int:
+    """The floats :func:`_level_step_into` needs as scratch for m rows of nv columns."""
+    return 2 * m * nv + 2 * m * m + 2 * m
 
 
 def _min_eigenvalue(G: np.ndarray) -> float:
@@ -308,7 +312,7 @@ def _level_step_py(
     (:func:`_level_step_into` with fresh outputs)."""
     m, nv = rows.shape
     y_new = np.empty(nv)
-    A, residual = np.empty((m, nv)), np.empty(m)
+    scratch = np.empty(scratch_size(m, nv))
     if need_projector:
         N_new = np.empty((nv, nv))
         lam, path = _level_step_into(
@@ -326,8 +330,7 @@ def _level_step_py(
             margin,
             y_new,
             N_new,
-            A,
-            residual,
+            scratch,
         )
         if path != 0:
             return y_new, N_new, lam, path
@@ -347,8 +350,7 @@ def _level_step_py(
             margin,
             y_new,
             N,
-            A,
-            residual,
+            scratch,
         )
         if path != 0:
             return y_new, N, lam, path
@@ -370,15 +372,23 @@ def _level_step_into(
     margin,
     y_out,
     N_out,
-    A_buffer,
-    residual_buffer,
+    scratch,
 ):
     """One level into ``y_out`` (nv,) and, when ``need_projector``, ``N_out`` (nv, nv) (both
     written only when the path is not 0; neither may alias ``y`` / ``N``): (lambda, path) as
-    :func:`_level_step_py`'s. ``N`` is read only when ``has_projector``. ``A_buffer`` (>= m, nv)
-    and ``residual_buffer`` (>= m,) are scratch for J N and r - J y."""
+    :func:`_level_step_py`'s. ``N`` is read only when ``has_projector``. ``scratch``: at least
+    :func:`scratch_size` (m, nv) floats, for J N, r - J y, the Gram matrix, its Cholesky factor
+    and the forward substitutions (the SVD and eigenvalue fallbacks allocate their own)."""
     m, nv = rows.shape
-    A, residual = A_buffer[:m], residual_buffer[:m]
+    at = m * nv
+    A = scratch[:at].reshape((m, nv))
+    residual = scratch[at : at + m]
+    G = scratch[at + m : at + m + m * m].reshape((m, m))
+    at += m + m * m
+    L = scratch[at : at + m * m].reshape((m, m))
+    Z = scratch[at + m * m : at + m * m + m * nv].reshape((m, nv))
+    at += m * m + m * nv
+    w = scratch[at : at + m].reshape((m, 1))
     for i in range(m):
         residual[i] = rates[i]
     if has_projector:  # A = J N, residual = r - J y
@@ -410,7 +420,6 @@ def _level_step_into(
                     N_out[a, b] = N[a, b] - v[a] * v[b]
         return lam, 1
     if m <= nv:
-        G = np.empty((m, m))
         trace = 0.0
         for i in range(m):
             for j in range(i + 1):
@@ -423,40 +432,39 @@ def _level_step_into(
         delta = condition * np.sqrt(trace)
         if mode == MODE_SINGULAR_REGION:
             delta = max(delta, p1 * (1.0 + margin))
-        if rank_tol * max(1.0, np.sqrt(trace)) < delta:
-            _, well_conditioned = _cholesky_lower(G, delta * delta)
-            if well_conditioned:  # s_min > delta: full row rank, no singular-region damping
-                lam = p1 if mode == MODE_CONSTANT else 0.0
-                # G = L L^T; Z = L^-1 A, w = L^-1 r: A^+ r = Z^T w, A^+ A = Z^T Z
-                L, _ = _cholesky_lower(G if lam == 0.0 else G + lam * lam * np.eye(m), 0.0)
-                Z = _cholesky_step(L, A, residual, y, y_out)
-                if not need_projector:
-                    return lam, 2
-                if lam > 0.0:  # the projector takes the undamped G
-                    L, _ = _cholesky_lower(G, 0.0)
-                    Z = _forward(L, A)
-                for a in range(nv):
-                    for b in range(nv):
-                        N_out[a, b] = N[a, b]
-                for a in range(nv):
-                    for b in range(a, nv):
-                        v = 0.0
-                        for i in range(m):
-                            v += Z[i, a] * Z[i, b]
-                        N_out[a, b] -= v
-                        if b != a:
-                            N_out[b, a] -= v
+        # s_min > delta: full row rank, no singular-region damping
+        if rank_tol * max(1.0, np.sqrt(trace)) < delta and _cholesky_lower(G, delta * delta, L):
+            lam = p1 if mode == MODE_CONSTANT else 0.0
+            # G = L L^T; Z = L^-1 A, w = L^-1 r: A^+ r = Z^T w, A^+ A = Z^T Z
+            _cholesky_lower(G if lam == 0.0 else G + lam * lam * np.eye(m), 0.0, L)
+            _cholesky_step(L, A, residual, y, y_out, Z, w)
+            if not need_projector:
                 return lam, 2
+            if lam > 0.0:  # the projector takes the undamped G
+                _cholesky_lower(G, 0.0, L)
+                _forward(L, A, Z)
+            for a in range(nv):
+                for b in range(nv):
+                    N_out[a, b] = N[a, b]
+            for a in range(nv):
+                for b in range(a, nv):
+                    v = 0.0
+                    for i in range(m):
+                        v += Z[i, a] * Z[i, b]
+                    N_out[a, b] -= v
+                    if b != a:
+                        N_out[b, a] -= v
+            return lam, 2
         if not need_projector and mode != MODE_NONE:  # the last level, damped: no SVD needed
             lam = (
                 p1 if mode == MODE_CONSTANT else _damping(mode, p1, p2, np.sqrt(max(_min_eigenvalue(G), 0.0)))
             )
             if lam > 0.0:
                 damped = G + lam * lam * np.eye(m)
-                L, well_conditioned = _cholesky_lower(damped, condition * condition * (trace + m * lam * lam))
-                if well_conditioned:  # cond(G + lambda^2 I) < 1 / condition^2: A^T (G + lambda^2 I)^-1 r
-                    L, _ = _cholesky_lower(damped, 0.0)
-                    _cholesky_step(L, A, residual, y, y_out)
+                if _cholesky_lower(damped, condition * condition * (trace + m * lam * lam), L):
+                    # cond(G + lambda^2 I) < 1 / condition^2: A^T (G + lambda^2 I)^-1 r
+                    _cholesky_lower(damped, 0.0, L)
+                    _cholesky_step(L, A, residual, y, y_out, Z, w)
                     return lam, 4
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
     lam = _damping(mode, p1, p2, s[s.size - 1])
@@ -489,6 +497,7 @@ if numba is not None:
     _count_below = _njit(_count_below)
     _min_eigenvalue = _njit(_min_eigenvalue)
     _cholesky_step = _njit(_cholesky_step)
+    scratch_size = _njit(scratch_size)
     _level_step_into = _njit(_level_step_into)
     _level_step = _njit(_level_step_py)
 else:  # pragma: no cover

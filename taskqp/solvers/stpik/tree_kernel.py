@@ -327,8 +327,8 @@ def _solve_level(J, v, y, N, has_projector, modes, level, need, tolerances):
     )
 
 
-def _solve_level_into(J, v, y, N, has_projector, modes, level, need, tolerances, y_out, N_out, A, residual):
-    """:func:`_solve_level` into ``y_out`` / ``N_out`` with scratch ``A`` / ``residual``
+def _solve_level_into(J, v, y, N, has_projector, modes, level, need, tolerances, y_out, N_out, scratch):
+    """:func:`_solve_level` into ``y_out`` / ``N_out`` with the level kernel's ``scratch``
     (kernels._level_step_into): (lambda, path)."""
     rank_tol, condition, margin = tolerances
     return kernels._level_step_into(
@@ -346,8 +346,7 @@ def _solve_level_into(J, v, y, N, has_projector, modes, level, need, tolerances,
         margin,
         y_out,
         N_out,
-        A,
-        residual,
+        scratch,
     )
 
 
@@ -397,8 +396,7 @@ def _new_memo(nv, width, n_levels, act_start, j, capacity, max_rows):
         prefix,
         np.empty((max_rows, nv)),
         np.empty(max_rows),
-        np.empty((max_rows, nv)),
-        np.empty(max_rows),
+        np.empty(kernels.scratch_size(max_rows, nv)),
     )
 
 
@@ -414,9 +412,22 @@ def _slot(level, key, table_level, table_key, table_node):
 def _memo_leaf(mask, memo, problem):
     """``ActivationTree.leaf``: the deepest remembered node of the branch's prefix of choices is
     reused, the levels below are computed and remembered. Returns the leaf's node index."""
-    node_y, node_Ni, node_has, node_damp, node_nd, Ns, t_level, t_key, t_node, counts, prefix, J, v, JN, w = (
-        memo
-    )
+    (
+        node_y,
+        node_Ni,
+        node_has,
+        node_damp,
+        node_nd,
+        Ns,
+        t_level,
+        t_key,
+        t_node,
+        counts,
+        prefix,
+        J,
+        v,
+        scratch,
+    ) = memo
     A, r, eq_start, rows, rates, act_start, modes, last, tolerances = problem
     n_levels = eq_start.shape[0] - 1
     cap_nodes, cap_projectors = node_y.shape[0] - 2, Ns.shape[0] - 2
@@ -451,8 +462,7 @@ def _memo_leaf(mask, memo, problem):
                 tolerances,
                 node_y[child],
                 Ns[slot],
-                JN,
-                w,
+                scratch,
             )
             nd = node_nd[node]
             node_damp[child, :] = node_damp[node]
@@ -815,9 +825,22 @@ def _borrow_judge(judge):
 
 def _borrow_memo(memo):
     """The memo of :func:`_new_memo` with its arrays borrowed."""
-    node_y, node_Ni, node_has, node_damp, node_nd, Ns, t_level, t_key, t_node, counts, prefix, J, v, JN, w = (
-        memo
-    )
+    (
+        node_y,
+        node_Ni,
+        node_has,
+        node_damp,
+        node_nd,
+        Ns,
+        t_level,
+        t_key,
+        t_node,
+        counts,
+        prefix,
+        J,
+        v,
+        scratch,
+    ) = memo
     return (
         borrow(node_y),
         borrow(node_Ni),
@@ -832,8 +855,7 @@ def _borrow_memo(memo):
         borrow(prefix),
         borrow(J),
         borrow(v),
-        borrow(JN),
-        borrow(w),
+        borrow(scratch),
     )
 
 
