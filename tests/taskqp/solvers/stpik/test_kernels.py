@@ -135,3 +135,55 @@ def test_min_eigenvalue_equals_lapack():
         worst = max(worst, error)
     assert worst < 1e-14
     assert kernels._min_eigenvalue(np.zeros((3, 3))) == 0.0
+
+
+@pytest.mark.parametrize("strategy", [SingularRegionDamping(), NoDamping(), ConstantDamping(0.02)])
+def test_level_step_into_writes_only_its_outputs(strategy):
+    """The in-place kernel (the search's memo passes its slots and a shared scratch) gives
+    level_step's y_i and N_i bit for bit, never writes N_out on a last level (the wrapper
+    passes the caller's N there) nor either output on a zero-rank level, and leaves the inputs
+    as they were; on every path (one row, Cholesky, SVD, damped last level, zero rank)."""
+    rng = np.random.default_rng(31)
+    nv = 13
+    mode = kernels.damping_mode(strategy)
+    paths = set()
+    for trial in range(120):
+        rows, rates, y, N = _situation(rng, near_singular=trial % 3 == 0)
+        if trial % 10 == 9:
+            rows[:] = 0.0  # zero rank: path 0
+        has = N is not None
+        N = N if has else np.eye(nv)
+        need = trial % 2 == 0
+        expected = kernels.level_step(rows, rates, y, N, has, mode, need)
+        inputs = [a.copy() for a in (rows, rates, y, N)]
+        y_out, N_out = np.full(nv, np.nan), np.full((nv, nv), np.nan)
+        m = rows.shape[0]
+        scratch = np.full(kernels.scratch_size(m, nv) + 5, np.nan)  # larger than needed: fine
+        lam, path = kernels._level_step_into(
+            rows,
+            rates,
+            y,
+            N,
+            has,
+            *mode,
+            need,
+            kernels.RANK_TOLERANCE,
+            kernels.FAST_PATH_CONDITION,
+            kernels.FAST_PATH_MARGIN,
+            y_out,
+            N_out,
+            scratch,
+        )
+        assert (lam, path) == (expected[2], expected[3])
+        paths.add(path)
+        for before, after in zip(inputs, (rows, rates, y, N), strict=True):
+            assert np.array_equal(before, after)
+        if path == 0:
+            assert np.isnan(y_out).all() and np.isnan(N_out).all()
+            continue
+        assert np.array_equal(y_out, expected[0])
+        if need:
+            assert np.array_equal(N_out, expected[1])
+        else:
+            assert np.isnan(N_out).all()
+    assert {0, 1, 2, 3} <= paths
