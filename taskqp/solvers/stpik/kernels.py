@@ -175,21 +175,30 @@ def _cholesky_step(L, A, residual, y, y_out, Z, w) -> None:
 
 def scratch_size(m: int, nv: int) -> int:
     """The floats :func:`_level_step_into` needs as scratch for m rows of nv columns."""
-    return 2 * m * nv + 2 * m * m + 2 * m
+    return 2 * m * nv + 3 * m * m + 6 * m
 
 
 def _min_eigenvalue(G: np.ndarray) -> float:
+    """The smallest eigenvalue of a symmetric G (m, m) (:func:`_min_eigenvalue_into` with its
+    own scratch)."""
+    m = G.shape[0]
+    return _min_eigenvalue_into(G, np.empty(m * m + 4 * m))
+
+
+def _min_eigenvalue_into(G: np.ndarray, work: np.ndarray) -> float:
     """The smallest eigenvalue of a symmetric G (m, m): Householder tridiagonalisation
     T = Q^T G Q (backward stable), then Laguerre's iteration on det(T - x I) from below,
     certified by T's Sturm sequence (the LDL^T inertia of T - x I: no eigenvalue below x, one
     below x + 4 eps ||T||_1), bisection on the Sturm sequence where it cannot be certified:
     absolute accuracy ~eps ||G||, as the symmetric eigensolvers give (Golub & Van Loan,
     Alg. 8.3.1 and §8.4.1; Laguerre's method on a real-rooted polynomial: Wilkinson, The
-    Algebraic Eigenvalue Problem, §7.10)."""
+    Algebraic Eigenvalue Problem, §7.10). ``work``: at least m^2 + 4 m floats of scratch."""
     m = G.shape[0]
-    S = G.copy()
-    v = np.empty(m)
-    p = np.empty(m)
+    S = work[: m * m].reshape((m, m))
+    for i in range(m):
+        for j in range(m):
+            S[i, j] = G[i, j]
+    v, p = work[m * m : m * m + m], work[m * m + m : m * m + 2 * m]
     for k in range(m - 2):  # zero column k below the subdiagonal: S <- H S H, H = I - beta v v^T
         alpha = 0.0
         for i in range(k + 1, m):
@@ -221,8 +230,10 @@ def _min_eigenvalue(G: np.ndarray) -> float:
         for i in range(m):
             for j in range(m):
                 S[i, j] -= v[i] * p[j] + p[i] * v[j]
-    d = np.empty(m)
-    e2 = np.zeros(m)  # e2[i] = T[i, i - 1]^2
+    d = work[m * m + 2 * m : m * m + 3 * m]
+    e2 = work[m * m + 3 * m : m * m + 4 * m]  # e2[i] = T[i, i - 1]^2
+    if m > 0:
+        e2[0] = 0.0
     lo, hi, norm = np.inf, -np.inf, 0.0
     for i in range(m):
         d[i] = S[i, i]
@@ -389,6 +400,7 @@ def _level_step_into(
     Z = scratch[at + m * m : at + m * m + m * nv].reshape((m, nv))
     at += m * m + m * nv
     w = scratch[at : at + m].reshape((m, 1))
+    eigen_work = scratch[at + m : at + 5 * m + m * m]
     for i in range(m):
         residual[i] = rates[i]
     if has_projector:  # A = J N, residual = r - J y
@@ -457,7 +469,9 @@ def _level_step_into(
             return lam, 2
         if not need_projector and mode != MODE_NONE:  # the last level, damped: no SVD needed
             lam = (
-                p1 if mode == MODE_CONSTANT else _damping(mode, p1, p2, np.sqrt(max(_min_eigenvalue(G), 0.0)))
+                p1
+                if mode == MODE_CONSTANT
+                else _damping(mode, p1, p2, np.sqrt(max(_min_eigenvalue_into(G, eigen_work), 0.0)))
             )
             if lam > 0.0:
                 damped = G + lam * lam * np.eye(m)
@@ -495,6 +509,7 @@ if numba is not None:
     _cholesky_lower = _njit(_cholesky_lower)
     _forward = _njit(_forward)
     _count_below = _njit(_count_below)
+    _min_eigenvalue_into = _njit(_min_eigenvalue_into)
     _min_eigenvalue = _njit(_min_eigenvalue)
     _cholesky_step = _njit(_cholesky_step)
     scratch_size = _njit(scratch_size)
