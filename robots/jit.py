@@ -124,6 +124,11 @@ def _borrow_python(array: Any) -> Any:
     return array
 
 
+def _borrow_all_python(values: tuple) -> tuple:
+    """Without numba: the tuple itself."""
+    return values
+
+
 def _keep_alive_python(value: Any) -> None:
     """Without numba: nothing."""
 
@@ -135,6 +140,9 @@ def _keep_alive_python(value: Any) -> None:
 #: call) or a local held by :func:`keep_alive` after the last use. Never return a borrowed
 #: array or a view of one (copy it): Python would get memory nobody owns.
 borrow: Callable[[Any], Any] = _borrow_python
+#: ``borrow_all(values)``: the tuple with each of its arrays borrowed (:data:`borrow`'s rule for
+#: every one), its other items as they are.
+borrow_all: Callable[[tuple], tuple] = _borrow_all_python
 #: ``keep_alive(owner)`` inside a compiled function: no operation, but ``owner`` (and every
 #: array it holds) is not released before this point.
 keep_alive: Callable[[Any], None] = _keep_alive_python
@@ -143,18 +151,40 @@ if numba is not None:
     from numba.core import cgutils, types
     from numba.extending import intrinsic
 
+    def _ownerless(context, builder, array_type, value):
+        """The array struct ``value`` with a NULL meminfo and parent."""
+        proxy = cgutils.create_struct_proxy(array_type)(context, builder, value=value)
+        proxy.meminfo = cgutils.get_null_value(proxy.meminfo.type)
+        proxy.parent = cgutils.get_null_value(proxy.parent.type)
+        return proxy._getvalue()
+
     @intrinsic
     def _borrow(typingctx, array):  # numba's intrinsic signature: (typing context, argument types)
         if not isinstance(array, types.Array):
             return None
 
         def codegen(context, builder, signature, args):
-            value = cgutils.create_struct_proxy(array)(context, builder, value=args[0])
-            value.meminfo = cgutils.get_null_value(value.meminfo.type)
-            value.parent = cgutils.get_null_value(value.parent.type)
-            return value._getvalue()
+            return _ownerless(context, builder, array, args[0])
 
         return array(array), codegen
+
+    @intrinsic
+    def _borrow_all(typingctx, values):
+        if not isinstance(values, types.BaseTuple):
+            return None
+
+        def codegen(context, builder, signature, args):
+            items = []
+            for i, item_type in enumerate(values.types):
+                item = builder.extract_value(args[0], i)
+                if isinstance(item_type, types.Array):
+                    item = _ownerless(context, builder, item_type, item)
+                else:  # the returned tuple holds a new reference to anything counted
+                    context.nrt.incref(builder, item_type, item)
+                items.append(item)
+            return context.make_tuple(builder, values, items)
+
+        return values(values), codegen
 
     @intrinsic
     def _keep_alive(typingctx, value):
@@ -163,7 +193,7 @@ if numba is not None:
 
         return types.none(value), codegen
 
-    borrow, keep_alive = _borrow, _keep_alive  # type: ignore[assignment]
+    borrow, borrow_all, keep_alive = _borrow, _borrow_all, _keep_alive  # type: ignore[assignment]
 
 
-__all__ = ["AVAILABLE", "COMPILED_BY_DEFAULT", "borrow", "keep_alive", "njit"]
+__all__ = ["AVAILABLE", "COMPILED_BY_DEFAULT", "borrow", "borrow_all", "keep_alive", "njit"]

@@ -59,3 +59,17 @@ def test_borrow_drops_the_owner_and_keep_alive_holds_it() -> None:
     view = returned(a)  # what the kernels must never do: the result has no owner
     assert view.base is None and not view.flags.owndata
     assert np.array_equal(view, a[1:])
+
+
+@pytest.mark.skipif(not jit.AVAILABLE, reason="numba is not installed")
+def test_borrow_all_borrows_the_arrays_of_a_tuple() -> None:
+    import numpy as np
+
+    @jit.njit
+    def returned(values):  # what the kernels must never do, to see the result: no owner
+        return jit.borrow_all(values)
+
+    a, b = np.arange(3.0), np.ones((2, 2), dtype=np.int64)
+    x, n, y, pair = returned((a, 7, b, (1.5, 2.5)))
+    assert x.base is None and y.base is None  # borrowed: no owner
+    assert np.array_equal(x, a) and np.array_equal(y, b) and n == 7 and pair == (1.5, 2.5)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robots.jit import borrow, keep_alive
+from robots.jit import borrow, borrow_all, keep_alive
 from taskqp.solvers.damping.base import RANK_TOLERANCE
 from taskqp.solvers.stpik import kernels
 from taskqp.solvers.stpik.packed import UPPER, PackedStep
@@ -801,80 +801,6 @@ def _solve_step(
     return zeta, y, mask, evaluated, admissible, damping, n_damping, held, scale, 0
 
 
-def _borrow_problem(problem):
-    """``problem`` with its arrays borrowed (:func:`robots.jit.borrow`)."""
-    A, r, eq_start, rows, rates, act_start, modes, last, tolerances = problem
-    return (
-        borrow(A),
-        borrow(r),
-        borrow(eq_start),
-        borrow(rows),
-        borrow(rates),
-        borrow(act_start),
-        borrow(modes),
-        last,
-        tolerances,
-    )
-
-
-def _borrow_judge(judge):
-    """``judge`` with its arrays borrowed."""
-    rows, outward, allowance, row_norms, rule, ties = judge
-    return borrow(rows), borrow(outward), borrow(allowance), borrow(row_norms), rule, borrow(ties)
-
-
-def _borrow_memo(memo):
-    """The memo of :func:`_new_memo` with its arrays borrowed."""
-    (
-        node_y,
-        node_Ni,
-        node_has,
-        node_damp,
-        node_nd,
-        Ns,
-        t_level,
-        t_key,
-        t_node,
-        counts,
-        prefix,
-        J,
-        v,
-        scratch,
-    ) = memo
-    return (
-        borrow(node_y),
-        borrow(node_Ni),
-        borrow(node_has),
-        borrow(node_damp),
-        borrow(node_nd),
-        borrow(Ns),
-        borrow(t_level),
-        borrow(t_key),
-        borrow(t_node),
-        borrow(counts),
-        borrow(prefix),
-        borrow(J),
-        borrow(v),
-        borrow(scratch),
-    )
-
-
-def _borrow_seen(seen):
-    """The visits of :func:`_new_seen` with their arrays borrowed."""
-    masks, admissible, norms, pushed, solutions, damping, n_damping, count, residuals = seen
-    return (
-        borrow(masks),
-        borrow(admissible),
-        borrow(norms),
-        borrow(pushed),
-        borrow(solutions),
-        borrow(damping),
-        borrow(n_damping),
-        borrow(count),
-        borrow(residuals),
-    )
-
-
 def _tree_search(owned_problem, owned_judge, owned_sides, nv, width, search, memo_capacity):
     """The activation-tree search of a step with j > 0 active tasks (``ActivationTree``):
     (mask, y, damping, damping count, found, evaluated), every array returned a fresh copy.
@@ -883,8 +809,8 @@ def _tree_search(owned_problem, owned_judge, owned_sides, nv, width, search, mem
     caller holds them for the call) and the memo's and visits' (held here to the end by
     :func:`robots.jit.keep_alive`). Its views then cost no atomic reference counts, which were
     ~45% of a j = 10 step (docs/performance.md)."""
-    problem = _borrow_problem(owned_problem)
-    judge = _borrow_judge(owned_judge)
+    problem = borrow_all(owned_problem)
+    judge = borrow_all(owned_judge)
     sides = borrow(owned_sides)
     eq_start, rates, act_start = problem[2], problem[4], problem[5]
     rule = judge[4]
@@ -896,7 +822,7 @@ def _tree_search(owned_problem, owned_judge, owned_sides, nv, width, search, mem
         if memo_capacity == 0 and j <= 14:
             memo_capacity = 2 ** (j + 1) + 2 * n_levels
         owned_memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity, problem[0].shape[0] + j)
-        memo = _borrow_memo(owned_memo)
+        memo = borrow_all(owned_memo)
         mask, y, damping, n_damping, found = _search_exhaustive(memo, problem, judge)
         evaluated = np.int64(1) << j
     else:
@@ -904,9 +830,9 @@ def _tree_search(owned_problem, owned_judge, owned_sides, nv, width, search, mem
         if j < 20:
             capacity = min(capacity, 2**j + 1)
         owned_seen = _new_seen(capacity, nv, width, n_levels, rule)
-        seen = _borrow_seen(owned_seen)
+        seen = borrow_all(owned_seen)
         owned_memo = _new_memo(nv, width, n_levels, act_start, j, memo_capacity, problem[0].shape[0] + j)
-        memo = _borrow_memo(owned_memo)
+        memo = borrow_all(owned_memo)
         if rule != 0:  # the barrier rules
             index = _search_by_count(memo, problem, judge, seen)
         else:
@@ -1049,10 +975,6 @@ if kernels.numba is not None:
     _search_by_count = _njit(_search_by_count)
     _search_eligible = _njit(_search_eligible)
     _saturate_in_null_space = _njit(_saturate_in_null_space)
-    _borrow_problem = _njit(_borrow_problem)
-    _borrow_judge = _njit(_borrow_judge)
-    _borrow_memo = _njit(_borrow_memo)
-    _borrow_seen = _njit(_borrow_seen)
     _new_seen = _njit(_new_seen)
     _tree_search = _njit(_tree_search)
     _solve_step = _njit(_solve_step)
