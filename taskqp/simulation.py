@@ -143,6 +143,7 @@ def simulate(
     progress: Callable[[int, int, str], None] | None = None,
     label: str = "simulate",
     on_error: str = "raise",
+    start_time: float = 0.0,
 ) -> SimulationLog:
     """Run ``solver`` in closed loop on the kinematic model.
 
@@ -157,6 +158,8 @@ def simulate(
         label: the progress label.
         on_error: what a solver exception does: "raise" a :class:`SimulationError` carrying
             the partial log (the default), or "return" the partial log with ``log.error``.
+        start_time: the time of the first step [s] (the references are read at
+            ``start_time + k dt``): continue an earlier run from its final state.
 
     Returns:
         The :class:`SimulationLog`; ``log.final_state`` is the state after the last step (the
@@ -167,6 +170,7 @@ def simulate(
     """
     duration = as_scalar(duration, "duration", positive=True)
     dt = as_scalar(dt, "dt", positive=True)
+    start_time = as_scalar(start_time, "start_time")
     if on_error not in ON_ERROR:
         raise TaskqpError(f"on_error must be one of {ON_ERROR}, got {on_error!r}")
     if hasattr(solver, "use_control_period"):  # HQP's next-step constraints, STPIK's safety check
@@ -182,7 +186,7 @@ def simulate(
     log = SimulationLog.allocate(steps, robot.nv, robot.n_joints, all_tasks)
     tick = max(steps // 100, 1)
     for k in range(steps):
-        t = k * dt
+        t = start_time + k * dt
         if on_step is not None:
             on_step(t, state)
         try:
