@@ -8,7 +8,9 @@ over TRACKING_MOVE_FRACTION of the run, then a hold; tracking errors during the 
 
 Statistics (experiments.kinematic.solver_statistics): success rates with 95 % Wilson intervals,
 over reachable targets next to the violation rates; the paired per-scene comparison (exact
-McNemar) of the ``--pair`` solvers; success over reachable at CHECKPOINTS of the run, the
+McNemar) of the ``--pair`` solvers, and each of their discordant scenes restarted from the
+loser's final state (experiments.kinematic.restarts: "slow", "solver-specific" or "shared
+minimum"; ``--no-restarts`` skips it); success over reachable at CHECKPOINTS of the run, the
 earliest from which it no longer changes ("converged horizon") and the time the runs take to
 converge. Seeds: the solvers' options were developed on ``--seed 0``, the "barrier-residual"
 preference on a scene of seed 1 and chosen as the default on seeds 2 and 3; report on held-out
@@ -37,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from experiments.kinematic.restarts import RestartJob, discordant_jobs, restart_scene, tally
 from experiments.kinematic.solver_scenes import (
     DEFAULT_ARM,
     build_hierarchy,
@@ -75,8 +78,8 @@ TRACKING_MOVE_FRACTION = 0.6
 #: The solver options were developed on seed 0, "barrier-residual" on a scene of seed 1, and
 #: seeds 2 and 3 chose it as the default (docs/stpik.md): results on these are not held out.
 CONSULTED_SEEDS = (0, 1, 2, 3)
-#: Seeds held out from every choice so far, for reporting (``--seeds 4,5``).
-HELD_OUT_SEEDS = (4, 5)
+#: Seeds held out from every choice so far, for reporting (``--seeds 4,5``; reported so far: 4-9).
+HELD_OUT_SEEDS = (4, 5, 6, 7, 8, 9)
 #: The default paired comparison: STPIK's new default against HQP on proxsuite.
 DEFAULT_PAIR = ("stpik-fast", "hqp-proxqp")
 SUCCESS_POSITION_TOL = 0.01  # [m]
@@ -197,7 +200,7 @@ def run_scene(job: SceneJob) -> dict:
         p, R = robot.frame_pose(log.final_state)
         values = np.vstack((log.values["ee_pose"], np.concatenate((p, rotation_vector(R)))[None, :]))
         position, angle = _pose_errors(hierarchy, values, duration)
-        within = (position <= SUCCESS_POSITION_TOL) & (angle <= SUCCESS_ANGLE_TOL)
+        within = _reached(position, angle)
         outside = np.flatnonzero(~within)
         converged_at = None if not within[-1] else int(outside[-1] + 1 if outside.size else 0)
         depths = _depths(log)
@@ -221,6 +224,23 @@ def run_scene(job: SceneJob) -> dict:
             runs[name]["tracking_position_rms_m"] = float(np.sqrt(np.mean(error**2)))
             runs[name]["tracking_position_max_m"] = float(error.max())
     return {"scene": {**scene.describe(), "seed": job.seed, "protocol": job.protocol}, "runs": runs}
+
+
+def _final_errors(hierarchy, robot, state, t: float) -> tuple[float, float]:
+    """Position [m] and angle [rad] errors of the end-effector at ``state`` from the reference at ``t``."""
+    p, R = robot.frame_pose(state)
+    position, angle = _pose_errors(hierarchy, np.concatenate((p, rotation_vector(R)))[None, :], t)
+    return float(position[0]), float(angle[0])
+
+
+def _reached(position, angle):
+    """The success test: end-effector within both tolerances (scalars or arrays)."""
+    return (position <= SUCCESS_POSITION_TOL) & (angle <= SUCCESS_ANGLE_TOL)
+
+
+def restart_discordant(job: RestartJob) -> dict:
+    """A discordant scene of the pair, classified by restarts (experiments.kinematic.restarts)."""
+    return restart_scene(job, _final_errors, _reached)
 
 
 def _rate(successes: int, n: int) -> dict:
@@ -431,21 +451,27 @@ def parse_protocols(text: str) -> tuple[str, ...]:
     return names
 
 
+def _campaign(ctx: RunContext, function, jobs: list, name: str):
+    """``function`` over ``jobs`` on the run's workers or scheduler, journaled as ``name``."""
+    options = ctx.options
+    return run_campaign(
+        function,
+        jobs,
+        workers=options["workers"] or None,
+        scheduler=options["scheduler"] or None,
+        progress=ctx.progress,
+        label=f"compare-solvers {name.replace('-', ' ')}",
+        journal=ctx.journal(name),
+    )
+
+
 def _run_protocol(
     ctx: RunContext, protocol: str, solvers: tuple[str, ...], pair, arm: str, seeds: tuple[int, ...]
 ) -> dict:
     options = ctx.options
     scenes, duration, dt = options["scenes"], options["duration"], options["dt"]
     jobs = [SceneJob(i, seed, duration, dt, solvers, arm, protocol) for seed in seeds for i in range(scenes)]
-    results = run_campaign(
-        run_scene,
-        jobs,
-        workers=options["workers"] or None,
-        scheduler=options["scheduler"] or None,
-        progress=ctx.progress,
-        label=f"compare-solvers {protocol}",
-        journal=ctx.journal(protocol),
-    )
+    results = _campaign(ctx, run_scene, jobs, protocol)
     summary = _aggregate(results, solvers, dt)
     suffix = "" if protocol == "reach" else f"_{protocol}"
     _figures(results, solvers, ctx.out_dir, suffix)
@@ -459,6 +485,8 @@ def _run_protocol(
             f"{paired['a']} {paired['only_a']}, only {paired['b']} {paired['only_b']}, neither "
             f"{paired['neither']}; exact McNemar p = {paired['p_value']:.3g}"
         )
+        if options.get("restarts", True):
+            paired["restarts"] = _restarts(ctx, protocol, results, pair, arm)
     per_scene = [
         {
             **r["scene"],
@@ -473,6 +501,18 @@ def _run_protocol(
         "paired": paired,
         "per_scene": per_scene,
     }
+
+
+def _restarts(ctx: RunContext, protocol: str, results: list[dict], pair, arm: str) -> dict:
+    """The pair's discordant scenes restarted from the loser's final state (restarts module)."""
+    duration, dt = ctx.options["duration"], ctx.options["dt"]
+    jobs = discordant_jobs(results, pair, duration, dt, arm, TRACKING_MOVE_FRACTION)
+    scenes = _campaign(ctx, restart_discordant, jobs, f"{protocol}-restarts")
+    counts = tally(list(scenes), pair)
+    for direction, by_class in counts.items():
+        found = ", ".join(f"{k} {n}" for k, n in by_class.items() if n)
+        print(f"  {direction}, restarted from the loser's final state: {found or 'none'}")
+    return {"counts": counts, "scenes": list(scenes)}
 
 
 def run(ctx: RunContext) -> dict:
@@ -545,6 +585,13 @@ EXPERIMENT = Experiment(
         ),
         Option(
             "pair", str, ",".join(DEFAULT_PAIR), "the two solvers compared scene by scene (exact McNemar)"
+        ),
+        Option(
+            "restarts",
+            bool,
+            True,
+            "restart the pair's discordant scenes from the loser's final state: slow, solver-specific "
+            "or shared minimum (experiments.kinematic.restarts)",
         ),
         Option("workers", int, 0, "local worker processes; 0: one per core, 1: in this process"),
         Option(

@@ -100,7 +100,11 @@ def test_compare_solvers_tracking_protocol_statistics(tmp_path):
             assert 0.0 <= low <= high <= 1.0 and stats["reachable"]["n"] <= 2
             assert set(stats["violations"]) == {"past_safety", "deepened_past_safety", "past_physical"}
             assert len(stats["convergence"]["successes_at"]) == 4
-        assert result["paired"]["a"] == "stpik-fast" and result["paired"]["b"] == "hqp-proxqp"
+        paired = result["paired"]
+        assert paired["a"] == "stpik-fast" and paired["b"] == "hqp-proxqp"
+        counts = paired["restarts"]["counts"]  # every discordant scene restarted and classified
+        assert set(counts) == {"only stpik-fast", "only hqp-proxqp"}
+        assert sum(sum(c.values()) for c in counts.values()) == paired["only_a"] + paired["only_b"]
     for stats in summary["tracking"]["solvers"].values():
         assert stats["tracking_position_rms_m"]["median"] >= 0.0
     assert cli.main(args[:-1] + ["reach,nope"]) == 2
@@ -174,7 +178,7 @@ def test_compare_solvers_pools_seeds(tmp_path):
     base = ["run", "compare-solvers", "--scenes", "1", "--duration", "0.3", "--workers", "1"]
     base += ["--solvers", "stpik-fast,hqp-proxqp"]
     assert cli.main(base + ["--out", str(tmp_path / "pooled"), "--seeds", "0,1"]) == 0
-    assert cli.main(base + ["--out", str(tmp_path / "alone"), "--seed", "1"]) == 0
+    assert cli.main(base + ["--out", str(tmp_path / "alone"), "--seed", "1", "--no-restarts"]) == 0
     pooled = json.loads((tmp_path / "pooled" / "compare-solvers" / "summary.json").read_text())
     alone = json.loads((tmp_path / "alone" / "compare-solvers" / "summary.json").read_text())
     assert pooled["seeds"] == [0, 1] and not pooled["held_out"]
@@ -182,6 +186,7 @@ def test_compare_solvers_pools_seeds(tmp_path):
     reachable = sum(s["reachable"] for s in pooled["per_scene"])
     assert pooled["solvers"]["stpik-fast"]["reachable"]["n"] == reachable
     assert pooled["paired"]["scenes"] == reachable
+    assert "restarts" in pooled["paired"] and "restarts" not in alone["paired"]
     for name in ("stpik-fast", "hqp-proxqp"):
         a, b = pooled["per_scene"][1]["runs"][name], alone["per_scene"][0]["runs"][name]
         assert a["final_position_error_m"] == b["final_position_error_m"]
