@@ -22,7 +22,10 @@ the end; over all scenes and over the reachable ones), final errors, the largest
 safety threshold and past a physical threshold over all set-based tasks and steps after the
 first (a scene that starts outside a limit contributes its initial depth to every solver, so
 the growth of each task's depth beyond its start is reported too, "deepened"),
-steps to converge (from when the end-effector stays within tolerance), time per step (median,
+steps to converge (from when the end-effector stays within tolerance), the runs whose velocity
+reference chatters (experiments.kinematic.smoothness: over the last quarter of the run, the
+median largest one-step change of a component above a tenth of its bound; reachable and
+unreachable targets apart), time per step (median,
 p95, p99; each solver's own ``report.time_s``), and runs that raised (e.g. mink's QP is
 infeasible when a joint starts outside its limits). Writes summary.json, a time-per-step box
 plot and a violation histogram, prints the table.
@@ -40,6 +43,7 @@ import numpy as np
 import pinocchio as pin
 
 from experiments.kinematic.restarts import RestartJob, discordant_jobs, restart_scene, tally
+from experiments.kinematic.smoothness import CHATTER_THRESHOLD, chatter_index
 from experiments.kinematic.solver_scenes import (
     DEFAULT_ARM,
     build_hierarchy,
@@ -54,6 +58,7 @@ from experiments.plotting import new_figure, save
 from robots.rotations import quaternion_to_rotation
 from taskqp import make_solver, simulate, solver_names
 from taskqp.errors import TaskqpError
+from taskqp.solvers.base import velocity_bounds
 from taskqp.solvers.hqp.backends import BACKENDS
 from taskqp.tools.campaign import run_campaign
 from taskqp.tools.cli import format_table
@@ -215,6 +220,7 @@ def run_scene(job: SceneJob) -> dict:
             "safety_depth_growth": depths["safety_growth"],
             "physical_depth_growth": depths["physical_growth"],
             "steps_to_converge": converged_at,
+            "chatter_index": chatter_index(log.zeta, velocity_bounds(robot)),
             "step_times_s": log.solve_time,
         }
         if job.protocol == "tracking":
@@ -311,6 +317,7 @@ def _aggregate(results: list[dict], solvers: tuple[str, ...], dt: float = 0.01) 
                 "scenes": sum(m["safety_depth_growth"] > VIOLATION_BINS[1] for _, m in done),
             },
             "steps_to_converge": {"median": _median(steps), "mean": float(np.mean(steps)) if steps else None},
+            "chattering": _chattering(done),
             "time_per_step_us": _percentiles(times),
             "failures": sorted({m["failed"] for _, m in runs if "failed" in m}),
             "reachable": _rate(sum(m["success"] for m in reachable), n_reachable),
@@ -334,6 +341,19 @@ def _aggregate(results: list[dict], solvers: tuple[str, ...], dt: float = 0.01) 
                 "max": _max([m["tracking_position_max_m"] for m in tracking]),
             }
     return summary
+
+
+def _chattering(done: list[tuple[dict, dict]]) -> dict:
+    """Runs whose chatter index passes CHATTER_THRESHOLD (experiments.kinematic.smoothness), with
+    their 95 % interval, over the reachable and the unreachable targets, and the median index."""
+    out: dict = {"threshold": CHATTER_THRESHOLD}
+    for label, reachable in (("reachable", True), ("unreachable", False)):
+        runs = [m for s, m in done if s["reachable"] is reachable and "chatter_index" in m]
+        out[label] = {
+            **_rate(sum(m["chatter_index"] > CHATTER_THRESHOLD for m in runs), len(runs)),
+            "median_index": _median([m["chatter_index"] for m in runs]),
+        }
+    return out
 
 
 def _paired(results: list[dict], pair: tuple[str, str]) -> dict | None:
@@ -386,11 +406,17 @@ def _table(summary: dict) -> list[dict]:
                 "scenes past physical": s["depth_past_physical"]["scenes_past"],
                 "of which deeper than at start": s["depth_past_physical"]["scenes_deepened"],
                 "steps to conv (med)": s["steps_to_converge"]["median"],
+                "chattering reach./unreach.": _chatter_cell(s["chattering"]),
                 "t med/p95/p99 [us]": f"{t['median']:.0f}/{t['p95']:.0f}/{t['p99']:.0f}",
                 "failed": s["failed_runs"],
             }
         )
     return rows
+
+
+def _chatter_cell(chattering: dict) -> str:
+    """The chattering runs as "a/n b/m", over the reachable and the unreachable targets."""
+    return " ".join(f"{chattering[k]['count']}/{chattering[k]['n']}" for k in ("reachable", "unreachable"))
 
 
 def _figures(results: list[dict], solvers: tuple[str, ...], out_dir, suffix: str = "") -> None:

@@ -100,6 +100,11 @@ def test_compare_solvers_tracking_protocol_statistics(tmp_path):
             assert 0.0 <= low <= high <= 1.0 and stats["reachable"]["n"] <= 2
             assert set(stats["violations"]) == {"past_safety", "deepened_past_safety", "past_physical"}
             assert len(stats["convergence"]["successes_at"]) == 4
+            chattering = stats["chattering"]
+            assert chattering["reachable"]["n"] + chattering["unreachable"]["n"] == stats["runs"]
+            assert 0 <= chattering["reachable"]["count"] <= chattering["reachable"]["n"]
+        for scene in result["per_scene"]:
+            assert all(0.0 <= m["chatter_index"] <= 2.0 + 1e-9 for m in scene["runs"].values())
         paired = result["paired"]
         assert paired["a"] == "stpik-fast" and paired["b"] == "hqp-proxqp"
         counts = paired["restarts"]["counts"]  # every discordant scene restarted and classified

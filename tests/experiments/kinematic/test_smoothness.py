@@ -1,0 +1,31 @@
+"""The chatter index of compare-solvers (experiments.kinematic.smoothness)."""
+
+import numpy as np
+import pytest
+
+from experiments.kinematic.smoothness import chatter_index
+
+BOUNDS = np.array([0.5, 0.5, np.inf])
+
+
+def test_a_settled_or_smooth_reference_has_an_index_near_zero():
+    assert chatter_index(np.zeros((100, 3)), BOUNDS) == 0.0
+    ramp = np.outer(np.linspace(0.0, 0.4, 100), [1.0, -1.0, 5.0])  # 0.4 / 99 per step
+    assert chatter_index(ramp, BOUNDS) == pytest.approx(0.4 / 99 / 0.5)
+
+
+def test_bang_bang_between_the_bounds_gives_two_and_unbounded_components_do_not_count():
+    flips = np.zeros((100, 3))
+    flips[:, 0] = 0.5 * (-1.0) ** np.arange(100)
+    flips[:, 2] = 100.0 * (-1.0) ** np.arange(100)  # no bound: left out
+    assert chatter_index(flips, BOUNDS) == pytest.approx(2.0)
+    flips[:75, 0] = 0.0  # only the last quarter counts
+    assert chatter_index(flips, BOUNDS) == pytest.approx(2.0)
+    flips[75:, 0] = 0.0
+    flips[:75, 0] = 0.5 * (-1.0) ** np.arange(75)
+    assert chatter_index(flips, BOUNDS) == 0.0
+
+
+def test_short_runs_and_unbounded_robots_give_zero():
+    assert chatter_index(np.ones((3, 3)), BOUNDS) == 0.0
+    assert chatter_index(np.random.default_rng(0).normal(size=(50, 3)), np.full(3, np.inf)) == 0.0
