@@ -1,5 +1,7 @@
 """Test helpers: named tolerances, seeded states, finite differences on the manifold."""
 
+import signal
+
 import numpy as np
 
 import robots
@@ -39,3 +41,10 @@ def numerical_frame_jacobian(
             np.concatenate(((p_plus - p_minus) / (2 * h), rotation_log(R_plus @ R_minus.T) / (2 * h)))
         )
     return np.array(columns).T
+
+
+def default_sigint() -> None:
+    """``preexec_fn`` of a child the test stops with SIGINT: Ctrl-C's default in the child even
+    when the test runs as a background job of a non-interactive shell, whose children inherit
+    SIGINT ignored (and Python then installs no KeyboardInterrupt handler)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

@@ -5,6 +5,8 @@ import subprocess
 import sys
 import urllib.request
 
+from helpers import default_sigint
+
 from taskqp.operator.server import ConsoleServer
 from taskqp.tools import cli
 
@@ -16,6 +18,7 @@ def test_taskqp_console_serves_the_page_and_stops_on_ctrl_c():
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=default_sigint,
     )
     try:
         line = process.stdout.readline()

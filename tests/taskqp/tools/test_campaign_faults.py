@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 from campaign_scenes import faulty, square
+from helpers import default_sigint
 
 from taskqp import TaskqpError
 from taskqp.tools.campaign import run_campaign
@@ -95,7 +96,11 @@ def test_sigint_stops_a_running_campaign_and_keeps_what_finished(tmp_path):
         """
     )
     process = subprocess.Popen(
-        [sys.executable, "-c", script], stdout=subprocess.PIPE, text=True, start_new_session=True
+        [sys.executable, "-c", script],
+        stdout=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=default_sigint,
     )
     try:
         for line in process.stdout:
