@@ -83,8 +83,8 @@ TRACKING_MOVE_FRACTION = 0.6
 #: The solver options were developed on seed 0, "barrier-residual" on a scene of seed 1, and
 #: seeds 2 and 3 chose it as the default (docs/stpik.md): results on these are not held out.
 CONSULTED_SEEDS = (0, 1, 2, 3)
-#: Seeds held out from every choice so far, for reporting (``--seeds 4,5``; reported so far: 4-9).
-HELD_OUT_SEEDS = (4, 5, 6, 7, 8, 9)
+#: Seeds held out from every choice so far, for reporting (``--seeds 4,5``; reported so far: 4-11).
+HELD_OUT_SEEDS = tuple(range(4, 12))
 #: The default paired comparison: STPIK's new default against HQP on proxsuite.
 DEFAULT_PAIR = ("stpik-fast", "hqp-proxqp")
 SUCCESS_POSITION_TOL = 0.01  # [m]
