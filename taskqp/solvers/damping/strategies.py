@@ -18,6 +18,7 @@ name (:data:`STRATEGIES`)   class                                      thesis
 ``iterative-baerlocher``    :class:`IterativeBaerlocherDamping`        Eq. (4.20)
 ``sugihara``                :class:`SugiharaDamping`                   Eq. (4.21)-(4.22)
 ``per-joint``               :class:`PerJointLimitDamping`              beyond §4.2
+``singular-floor``          :class:`SingularFloorDamping`              beyond §4.2
 ==========================  =========================================  ================
 
 Norm-bounded strategies take the bound ||qdot||_max from their ``max_norm`` parameter or, when
@@ -369,6 +370,33 @@ class PerJointLimitDamping(DampingStrategy):
         return base + pair[:, 0], pair[:, 1]
 
 
+class SingularFloorDamping(SingularRegionDamping):
+    """Beyond §4.2: Eq. (4.17) with the singular floor of :class:`PerJointLimitDamping`,
+    lambda = max(lambda_4.17, lambda_floor), the bounds left to the solver's saturation.
+
+    The floor (Eq. 4.18 with s_c = |gamma_r| / L_r, :meth:`PerJointLimitDamping.singular_floor`)
+    is 0 while the demand gamma_r along the least singular direction fits the speed L_r the
+    component bounds allow along v_r, so away from that the step is Eq. (4.17)'s. Where it does
+    not fit (a large error at a near-singular level: an unreachable target) it caps the v_r speed
+    at L_r and brings it to 0 at the singularity, so the closed loop settles instead of jumping
+    between the bounds every step (thesis Table 4.1, metric I). Unlike the per-joint strategy it
+    does not raise lambda to keep every component within its bound: that is the saturation's job
+    (STPIK's null-space saturation keeps the progress a larger lambda would damp away). Measured
+    in docs/stpik.md ("Chattering"). Without per-component bounds (``max_abs`` None) it is
+    Eq. (4.17) alone. Runs on the Python level path (the compiled kernel covers Eq. 4.17 only).
+    """
+
+    name = "singular-floor"
+
+    def damping_factor(self, inp: DampingInput) -> float:
+        damping = super().damping_factor(inp)
+        if inp.max_abs is None or not inp.s.size:
+            return damping
+        base = np.zeros(inp.Vt.shape[1]) if inp.base is None else inp.base
+        room = np.maximum(np.asarray(inp.max_abs, dtype=float), np.abs(base))
+        return max(damping, PerJointLimitDamping.singular_floor(inp, room - np.abs(base)))
+
+
 def _scaled_into(base: np.ndarray, step: np.ndarray, room: np.ndarray) -> np.ndarray:
     """c * step with the largest c in [0, 1] keeping |base + c step| <= room componentwise."""
     bound = np.where(step > 0.0, room - base, -room - base)
@@ -389,6 +417,7 @@ STRATEGIES: dict[str, type[DampingStrategy]] = {
     "iterative-baerlocher": IterativeBaerlocherDamping,
     "sugihara": SugiharaDamping,
     "per-joint": PerJointLimitDamping,
+    "singular-floor": SingularFloorDamping,
 }
 
 

@@ -29,3 +29,22 @@ def test_bang_bang_between_the_bounds_gives_two_and_unbounded_components_do_not_
 def test_short_runs_and_unbounded_robots_give_zero():
     assert chatter_index(np.ones((3, 3)), BOUNDS) == 0.0
     assert chatter_index(np.random.default_rng(0).normal(size=(50, 3)), np.full(3, np.inf)) == 0.0
+
+
+def test_the_singular_floor_settles_an_unreachable_uvms_target_that_the_default_chatters_on():
+    """Seed 6 scene 63 (a UVMS, the target below the seabed, 10 s): STPIK's default reference
+    jumps between the velocity bounds every step at the end; with damping="singular-floor" the
+    run settles (docs/stpik.md, "Chattering")."""
+    from experiments.kinematic.solver_scenes import build_hierarchy, make_robot, make_scene, start_state
+    from taskqp import make_solver, simulate
+    from taskqp.solvers.base import velocity_bounds
+
+    scene = make_scene(63, 6)
+    assert scene.robot == "uvms" and not scene.reachable
+    robot = make_robot(scene.robot, scene.arm)
+    index = {}
+    for damping in (None, "singular-floor"):
+        solver = make_solver("stpik-fast", build_hierarchy(scene, robot), damping=damping)
+        log = simulate(solver, start_state(scene, robot), 10.0)
+        index[damping] = chatter_index(log.zeta, velocity_bounds(robot))
+    assert index[None] > 1.0 and index["singular-floor"] < 0.01, index

@@ -14,6 +14,7 @@ from taskqp.solvers.damping.strategies import (
     IterativeBaerlocherDamping,
     MaciejewskiDamping,
     PerJointLimitDamping,
+    SingularFloorDamping,
     SugiharaDamping,
     make_damping,
     step_norm,
@@ -62,6 +63,7 @@ FAR = _input(
         IterativeBaerlocherDamping(),
         SingularRegionDamping(),
         PerJointLimitDamping(),
+        SingularFloorDamping(),
     ],
     ids=lambda s: s.name,
 )
@@ -197,6 +199,42 @@ def test_per_joint_settles_at_a_stretched_singularity():
         speeds.append(
             np.max(np.abs(PerJointLimitDamping().solve(_input(J, 1.5 * U[:, 2], max_abs=JACO2_LIMITS)).step))
         )
+    assert speeds[0] > speeds[1] > speeds[2] and speeds[2] < 1e-3
+
+
+def test_singular_floor_caps_the_least_singular_speed_and_is_equation_4_17_where_the_demand_fits():
+    """On random inputs: lambda >= Eq. (4.17)'s, equal to it where |gamma_r| / s_min fits the
+    speed L_r the bounds allow along v_r, the v_r speed never above L_r; Eq. (4.17) alone
+    without bounds."""
+    floor, caccavale = SingularFloorDamping(), SingularRegionDamping()
+    fits = capped = 0
+    for inp in _random_inputs(seed=5, max_abs=JACO2_LIMITS):
+        damping, reference = floor.damping_factor(inp), caccavale.damping_factor(inp)
+        assert damping >= reference
+        top = float(np.min(JACO2_LIMITS / np.maximum(np.abs(inp.Vt[-1]), 1e-300)))
+        demand = abs(float(inp.gamma[-1]))
+        speed = inp.s_min / (inp.s_min**2 + damping**2) * demand if inp.s_min > 0 or damping > 0 else 0.0
+        assert speed <= top * (1.0 + 1e-9)
+        if inp.s_min > 0 and demand / inp.s_min <= top:
+            fits += 1
+            assert damping == reference
+        elif damping > reference:
+            capped += 1
+        plain = DampingInput(inp.U, inp.s, inp.Vt, inp.residual)
+        assert floor.damping_factor(plain) == reference
+    assert fits >= 10 and capped >= 100, (fits, capped)
+
+
+def test_singular_floor_settles_at_a_stretched_singularity():
+    """Facing an unreachable target along the lost direction, the step vanishes as s_min -> 0
+    (Eq. 4.17 alone keeps a v_r speed of s_min / lambda_max^2 |gamma_r|, ~940 times larger at
+    s_min = 1e-2 here)."""
+    speeds = []
+    for s_min in (1e-2, 1e-4, 1e-6):
+        J = _with_singular_values([1.0, 0.5, s_min])
+        U = np.linalg.svd(J)[0]
+        inp = _input(J, 1.5 * U[:, 2], max_abs=JACO2_LIMITS)
+        speeds.append(np.max(np.abs(SingularFloorDamping().solve(inp).step)))
     assert speeds[0] > speeds[1] > speeds[2] and speeds[2] < 1e-3
 
 
