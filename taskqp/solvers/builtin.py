@@ -36,6 +36,13 @@ def stpik_sns(hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, **options) -> STP
     return STPIK(hierarchy, search="fast", saturation="null-space", dt=dt, **options)
 
 
+def stpik_singular_floor(hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, **options) -> STPIK:
+    """STPIK, fast search, ``damping="singular-floor"`` (settles at unreachable targets where the
+    default's reference chatters, docs/stpik.md). Args: see :func:`taskqp.make_solver`.
+    Returns: the solver."""
+    return STPIK(hierarchy, **{"search": "fast", "damping": "singular-floor", "dt": dt, **options})
+
+
 def stpik_thesis(hierarchy: Hierarchy, *, dt: float = DEFAULT_DT, **options) -> STPIK:
     """The thesis' STPIK (``THESIS_OPTIONS``: Eq. 4.2/4.3 admissibility, uniform scaling, vehicle
     unbounded, no one-step check), fast search. Args: see :func:`taskqp.make_solver`. Returns: the solver."""
@@ -75,6 +82,7 @@ __all__ = [
     "mink",
     "stpik_exhaustive",
     "stpik_fast",
+    "stpik_singular_floor",
     "stpik_sns",
     "stpik_thesis",
 ]

@@ -43,8 +43,8 @@ def test_the_singular_floor_settles_an_unreachable_uvms_target_that_the_default_
     assert scene.robot == "uvms" and not scene.reachable
     robot = make_robot(scene.robot, scene.arm)
     index = {}
-    for damping in (None, "singular-floor"):
-        solver = make_solver("stpik-fast", build_hierarchy(scene, robot), damping=damping)
+    for name in ("stpik-fast", "stpik-singular-floor"):  # the latter: STPIK, damping="singular-floor"
+        solver = make_solver(name, build_hierarchy(scene, robot))
         log = simulate(solver, start_state(scene, robot), 10.0)
-        index[damping] = chatter_index(log.zeta, velocity_bounds(robot))
-    assert index[None] > 1.0 and index["singular-floor"] < 0.01, index
+        index[name] = chatter_index(log.zeta, velocity_bounds(robot))
+    assert index["stpik-fast"] > 1.0 and index["stpik-singular-floor"] < 0.01, index
