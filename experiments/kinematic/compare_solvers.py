@@ -46,11 +46,10 @@ from experiments.kinematic.restarts import RestartJob, discordant_jobs, restart_
 from experiments.kinematic.smoothness import CHATTER_THRESHOLD, chatter_index
 from experiments.kinematic.solver_scenes import (
     DEFAULT_ARM,
-    build_hierarchy,
     make_robot,
     make_scene,
+    protocol_hierarchy,
     start_state,
-    tracking_reference,
 )
 from experiments.kinematic.solver_statistics import paired_comparison, wilson_interval
 from experiments.kinematic.violations import depth_past, growth
@@ -194,9 +193,7 @@ def run_scene(job: SceneJob) -> dict:
     move = TRACKING_MOVE_FRACTION * duration
     runs = {}
     for name in solvers:
-        hierarchy = build_hierarchy(scene, robot)
-        if job.protocol == "tracking":
-            hierarchy.task("ee_pose").set_target(tracking_reference(scene, robot, move))
+        hierarchy = protocol_hierarchy(scene, robot, job.protocol, move)
         try:
             log = simulate(make_solver(name, hierarchy, dt=dt), start_state(scene, robot), duration, dt=dt)
         except TaskqpError as err:

@@ -23,11 +23,10 @@ from dataclasses import dataclass
 
 from experiments.kinematic.solver_scenes import (
     DEFAULT_ARM,
-    build_hierarchy,
     make_robot,
     make_scene,
+    protocol_hierarchy,
     start_state,
-    tracking_reference,
 )
 from taskqp import make_solver, simulate
 
@@ -71,11 +70,7 @@ def classify(loser_continued: bool, winner_from_loser: bool) -> str:
 def _run(job: RestartJob, name: str, state, start_time: float, errors) -> tuple:
     scene = make_scene(job.index, job.seed, job.arm)
     robot = make_robot(scene.robot, scene.arm)
-    hierarchy = build_hierarchy(scene, robot)
-    if job.protocol == "tracking":
-        hierarchy.task("ee_pose").set_target(
-            tracking_reference(scene, robot, job.move_fraction * job.duration)
-        )
+    hierarchy = protocol_hierarchy(scene, robot, job.protocol, job.move_fraction * job.duration)
     if state is None:
         state = start_state(scene, robot)
     log = simulate(

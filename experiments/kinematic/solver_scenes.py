@@ -285,6 +285,25 @@ def tracking_reference(scene: Scene, robot: robots.UVMS, move_duration: float):
     )
 
 
+def protocol_hierarchy(scene: Scene, robot: robots.UVMS, protocol: str, move_duration: float) -> Hierarchy:
+    """The scene's hierarchy under a compare-solvers protocol: "reach" (the target held) or
+    "tracking" (the end-effector target is :func:`tracking_reference`).
+
+    Args:
+        scene: the scene.
+        robot: its robot.
+        protocol: "reach" or "tracking".
+        move_duration: the tracking motion's duration [s] (read for "tracking" only).
+
+    Returns:
+        A fresh hierarchy.
+    """
+    hierarchy = build_hierarchy(scene, robot)
+    if protocol == "tracking":
+        hierarchy.task("ee_pose").set_target(tracking_reference(scene, robot, move_duration))
+    return hierarchy
+
+
 __all__ = [
     "Scene",
     "SlerpOrientation",
@@ -293,6 +312,7 @@ __all__ = [
     "make_robot",
     "make_scene",
     "obstacle_tasks",
+    "protocol_hierarchy",
     "start_state",
     "tracking_reference",
 ]
